@@ -6,26 +6,33 @@
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use vehicle::scenario::Override;
 
-fn scenario(name: &str, contact: &str, end: f64) -> railkec::scenario::Scenario {
+fn scenario(name: &str, contact: &str, end: f64) -> vehicle::scenario::Scenario {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
-    let mut s = railkec::cmd::run::load(&dir.join(name)).expect("scenario");
-    railkec::cmd::run::apply_overrides(&mut s, Some(contact), Some(end)).expect("overrides");
-    s
+    let o = [
+        Override::new("contact.method", format!("\"{contact}\"")),
+        Override::new("scenario.end_time_s", format!("{end:?}")),
+    ];
+    vehicle::scenario::read_scenario_with(&dir.join(name), &o).expect("scenario")
+}
+
+fn build(s: &vehicle::scenario::Scenario) -> Result<vehicle::VehicleModel, vehicle::VehicleError> {
+    vehicle::scenario::vehicle(s)?.build()
 }
 
 fn bench(c: &mut Criterion, id: &str, name: &str, contact: &str, end: f64, samples: usize) {
     let s = scenario(name, contact, end);
     // Skip (with a note) a model this build cannot make, instead of failing the whole run.
-    if let Err(e) = railkec::model::build(&s) {
-        eprintln!("{id}: skipped: {e:#}");
+    if let Err(e) = build(&s) {
+        eprintln!("{id}: skipped: {e}");
         return;
     }
     let mut g = c.benchmark_group("simulation");
     g.sample_size(samples);
     g.bench_function(id, |b| {
         b.iter_batched(
-            || railkec::model::build(&s).expect("model"),
+            || build(&s).expect("model"),
             |m| {
                 let r = engine::simulate(m.system, &m.options);
                 assert!(r.is_ok(), "{id}: simulation failed");

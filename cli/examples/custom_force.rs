@@ -42,7 +42,7 @@ fn main() -> anyhow::Result<()> {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/wheelset_r100.toml");
     let scenario = railkec::cmd::run::load(&file)?;
     let (k_shear, wind) = (1e6, 1000.0);
-    let mut b = SystemBuilder::new(railkec::model::track(&scenario)?);
+    let mut b = SystemBuilder::new(vehicle::scenario::build::track(&scenario)?);
     let h = b.add_body(
         RigidBody::new("mass", 1109.0, [605.9, 61.6, 605.9]),
         [0.0; 6],

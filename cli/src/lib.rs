@@ -1,7 +1,9 @@
 //! The `railkec` library: what the `railkec` binary does, as a public API.
 //!
-//! * [`scenario`]: scenario files (schema, validation that lists every problem).
-//! * [`model`]: scenario -> engine [`engine::System`] with the chosen contact model.
+//! A thin layer over the [`vehicle`] library: scenario files are read and
+//! mapped onto a `vehicle::VehicleBuilder` by `vehicle::scenario`; this crate
+//! adds the subcommands, the output files and the plots.
+//!
 //! * [`cmd`]: the subcommands (`clt`, `kec-profile`, `run`, `check`), callable from code;
 //!   [`cmd::run::run_scenario`] runs a scenario and writes its outputs.
 //! * [`report`]: time-series CSV, `summary.json` and plots in engineering units.
@@ -10,12 +12,9 @@
 //! ```no_run
 //! let s = railkec::cmd::run::load(std::path::Path::new("scenarios/wheelset_r100.toml")).unwrap();
 //! let out = railkec::cmd::run::run_scenario(&s, std::path::Path::new("out/wheelset"), false).unwrap();
-//! println!("{}", out.summary["final"]["wheelset"]["y_mm"]);
+//! println!("{}", out.summary_json["final"]["wheelset"]["y_mm"]);
 //! ```
 
 pub mod cmd;
-pub mod model;
-pub mod paper;
 pub mod plot;
 pub mod report;
-pub mod scenario;

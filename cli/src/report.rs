@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use engine::TimeSeries;
 use plotters::style::RGBColor;
 use serde_json::{Map, Value, json};
+use vehicle::{FinalState, RunSummary};
 
 use crate::plot::{Panel, Series, draw_panels};
 
@@ -115,19 +116,6 @@ pub fn write_csv(path: &Path, cols: &[Column]) -> Result<()> {
     std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
 }
 
-/// Mean of a column over the last `window` seconds (NaN-free values only).
-pub fn mean_last(t: &[f64], v: &[f64], window: f64) -> f64 {
-    let Some(&t_end) = t.last() else {
-        return f64::NAN;
-    };
-    let (sum, n) = t
-        .iter()
-        .zip(v)
-        .filter(|(ti, x)| **ti >= t_end - window - 1e-12 && x.is_finite())
-        .fold((0.0, 0usize), |(s, n), (_, x)| (s + x, n + 1));
-    if n == 0 { f64::NAN } else { sum / n as f64 }
-}
-
 fn find<'a>(cols: &'a [Column], header: &str) -> Option<&'a Column> {
     cols.iter().find(|c| c.header == header)
 }
@@ -141,116 +129,81 @@ fn r(x: f64) -> Value {
     }
 }
 
-/// Counters of a run for `summary.json`.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RunStats {
-    /// Wall-clock time of the integration, s.
-    pub wall_s: f64,
-    /// Accepted integrator steps.
-    pub steps: u64,
-    /// Rejected steps.
-    pub rejected_steps: u64,
-    /// RHS evaluations (including finite-difference Jacobian columns).
-    pub rhs_evals: u64,
-    /// Jacobian evaluations.
-    pub jacobian_evals: u64,
-    /// LU factorisations.
-    pub lu_factorisations: u64,
-    /// Constraint residual evaluations (engine).
-    pub constraint_evals: u64,
-    /// Contact constraint evaluations, the paper's Table 5 count: KEC = Eq. 9
-    /// residual evaluations in the constraint Newton; elastic = Newton
-    /// iterations on the contact conditions of every zone.
-    pub contact_evals: u64,
-}
-
-/// Builds `summary.json`: stationary values are means over the last `window` s.
-pub fn summary(
-    scenario: &str,
-    contact: &str,
-    simulated_s: f64,
-    stats: &RunStats,
-    cols: &[Column],
-    bodies: &[String],
-    wheelsets: &[(String, String)],
-    window: f64,
-    failure: Option<&str>,
-    nadal_limit: f64,
-) -> Value {
-    let t = &find(cols, "t_s").expect("t column").values;
-    let m = |h: &str| find(cols, h).map_or(f64::NAN, |c| mean_last(t, &c.values, window));
-    let max_of = |h: &str| {
-        find(cols, h).map_or(f64::NAN, |c| {
-            c.values
-                .iter()
-                .copied()
-                .filter(|v| v.is_finite())
-                .fold(f64::NAN, f64::max)
-        })
-    };
+/// `summary.json` of a run, in mm, mrad and kN: stationary values (means
+/// over the summary window) or, for a run that stopped, the state at the stop.
+pub fn summary_json(sm: &RunSummary) -> Value {
     let mut fin = Map::new();
-    for b in bodies {
+    for b in &sm.bodies {
         fin.insert(
-            b.clone(),
+            b.name.clone(),
             json!({
-                "y_mm": r(m(&format!("{b}.y_mm"))),
-                "z_mm": r(m(&format!("{b}.z_mm"))),
-                "roll_mrad": r(m(&format!("{b}.roll_mrad"))),
-                "yaw_mrad": r(m(&format!("{b}.yaw_mrad"))),
+                "y_mm": r(b.y * 1e3),
+                "z_mm": r(b.z * 1e3),
+                "roll_mrad": r(b.roll * 1e3),
+                "yaw_mrad": r(b.yaw * 1e3),
             }),
         );
     }
     let mut wheels = Map::new();
-    let mut moment_error = Map::new();
-    for (body, element) in wheelsets {
-        for side in ["left", "right"] {
-            let g = |q: &str, u: &str| m(&format!("{element}.{side}.{q}_{u}"));
-            wheels.insert(
-                format!("{body}.{side}"),
-                json!({
-                    "fn_kn": r(g("fn", "kN")),
-                    "tread_fn_kn": r(g("tread_fn", "kN")),
-                    "flange_fn_kn": r(g("flange_fn", "kN")),
-                    "fx_kn": r(g("fx", "kN")),
-                    "fy_kn": r(g("fy", "kN")),
-                    "wheel_y_mm": r(g("wheel_y", "mm")),
-                    "flange_wheel_y_mm": r(g("flange_wheel_y", "mm")),
-                    "y_over_q": r(g("y_over_q", "1")),
-                    "y_over_q_max": r(max_of(&format!("{element}.{side}.y_over_q_1"))),
-                    "tgamma_n": r(g("tgamma", "kN") * 1e3),
-                }),
-            );
-        }
-        moment_error.insert(body.clone(), r(m(&format!("{element}.moment_error_pct"))));
+    for w in &sm.wheels {
+        wheels.insert(
+            format!("{}.{}", w.wheelset, w.side),
+            json!({
+                "fn_kn": r(w.normal * 1e-3),
+                "tread_fn_kn": r(w.tread_normal * 1e-3),
+                "flange_fn_kn": r(w.flange_normal * 1e-3),
+                "fx_kn": r(w.fx * 1e-3),
+                "fy_kn": r(w.fy * 1e-3),
+                "wheel_y_mm": r(w.wheel_y * 1e3),
+                "flange_wheel_y_mm": r(w.flange_wheel_y * 1e3),
+                "y_over_q": r(w.y_over_q),
+                "y_over_q_max": r(w.y_over_q_max),
+                "tgamma_n": r(w.tgamma),
+            }),
+        );
     }
-    let moment_error_pct = if wheelsets.len() == 1 {
-        moment_error.values().next().cloned().unwrap_or(Value::Null)
+    let moment_error_pct = if sm.moment_error.len() == 1 {
+        r(sm.moment_error[0].1 * 100.0)
     } else {
-        Value::Object(moment_error)
+        Value::Object(
+            sm.moment_error
+                .iter()
+                .map(|(n, e)| (n.clone(), r(e * 100.0)))
+                .collect(),
+        )
     };
+    let (final_kind, final_time, window) = match sm.final_state {
+        FinalState::StationaryMean { window } => {
+            ("mean over the last summary_window_s", Value::Null, window)
+        }
+        FinalState::AtStop { time } => ("state at the stop", r(time), f64::NAN),
+    };
+    let st = &sm.stats;
     json!({
-        "scenario": scenario,
-        "contact": contact,
-        "simulated_s": r(simulated_s),
-        "completed": failure.is_none(),
-        "failure": failure,
-        "summary_window_s": window,
+        "scenario": sm.vehicle,
+        "contact": sm.contact,
+        "simulated_s": r(sm.simulated),
+        "completed": sm.completed,
+        "failure": sm.failure,
+        "final_is": final_kind,
+        "final_time_s": final_time,
+        "summary_window_s": r(window),
         "stats": {
-            "wall_s": r(stats.wall_s),
-            "steps": stats.steps,
-            "rejected_steps": stats.rejected_steps,
-            "rhs_evals": stats.rhs_evals,
-            "jacobian_evals": stats.jacobian_evals,
-            "lu_factorisations": stats.lu_factorisations,
-            "constraint_evals": stats.constraint_evals,
-            "contact_evals": stats.contact_evals,
-            "rhs_evals_per_step": r(stats.rhs_evals as f64 / stats.steps.max(1) as f64),
-            "contact_evals_per_step": r(stats.contact_evals as f64 / stats.steps.max(1) as f64),
+            "wall_s": r(st.wall_s),
+            "steps": st.steps,
+            "rejected_steps": st.rejected_steps,
+            "rhs_evals": st.rhs_evals,
+            "jacobian_evals": st.jacobian_evals,
+            "lu_factorisations": st.lu_factorisations,
+            "constraint_evals": st.constraint_evals,
+            "contact_evals": st.contact_evals,
+            "rhs_evals_per_step": r(st.rhs_per_step()),
+            "contact_evals_per_step": r(st.contact_evals_per_step()),
         },
         "final": fin,
         "wheels": wheels,
         "moment_error_pct": moment_error_pct,
-        "nadal_limit": r(nadal_limit),
+        "nadal_limit": r(sm.nadal_limit),
     })
 }
 
@@ -441,14 +394,6 @@ pub fn plots(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn mean_over_window() {
-        let t = [0.0, 1.0, 2.0, 3.0];
-        let v = [10.0, 20.0, 30.0, 40.0];
-        assert_eq!(mean_last(&t, &v, 1.0), 35.0);
-        assert_eq!(mean_last(&t, &v, 10.0), 25.0);
-    }
 
     #[test]
     fn units_convert_to_engineering() {

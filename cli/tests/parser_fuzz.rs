@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use railkec::scenario::parse_scenario;
+use vehicle::scenario::parse_scenario;
 use wheel_rail::io::{ProfileFileOptions, parse_profile};
 
 const BASE: &str = include_str!("../../scenarios/bogie_r1000.toml");

@@ -84,20 +84,5 @@ pub use table::{
     ContactPointSample, JumpSearch, KinematicSample, KinematicSource, KinematicTable, TableJump,
 };
 
-/// Which wheel of a wheelset.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// The left wheel (positive lateral side of the track frame).
-    Left,
-    /// The right wheel.
-    Right,
-}
-
-impl std::fmt::Display for Side {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Side::Left => "left",
-            Side::Right => "right",
-        })
-    }
-}
+/// Which wheel of a wheelset (the one definition, from `wheel-rail`).
+pub use wheel_rail::placement::Side;

@@ -1,54 +1,69 @@
-//! The paper's case studies (Escalona et al., Sects. 7.1-7.5) as validation
-//! tests. The full report is `railkec validate`; the tests in `tests/` run
-//! shortened versions in CI (seconds, not minutes) and fail when the
-//! behaviour the paper reports is not reproduced, when KEC and elastic
-//! contact disagree beyond the stated tolerance, or when the stationary state
-//! is not reached. Reference values: [`railkec::paper`].
+//! The paper's case studies (Escalona et al., Sects. 7.1-7.5) and their
+//! published values: typed runs of the shipped scenarios ([`run_case`]),
+//! the checks of `railkec validate` against the paper ([`checks`]), and the
+//! reference numbers ([`paper`]). The tests in `tests/` run shortened cases
+//! in CI (seconds, not minutes) and fail when the behaviour the paper
+//! reports is not reproduced, when KEC and elastic contact disagree beyond
+//! the stated tolerance, or when the stationary state is not reached.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use serde_json::Value;
+use vehicle::RunResult;
+use vehicle::scenario::{Override, read_scenario_with};
+
+pub mod checks;
+pub mod paper;
 
 /// The shipped scenario folder.
 pub fn scenarios() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
 }
 
-/// One run of a shipped scenario with a contact model and simulated time,
-/// outputs under the target folder; returns `summary.json` and the time series path.
-pub fn run_case(
+/// One run of a shipped scenario (`wheelset_r100.toml`, ...) with a contact
+/// model preset and simulated time; a run that stopped early is an error
+/// that says when and why.
+pub fn run_case(scenario: &str, contact: &str, end_time: f64) -> Result<RunResult> {
+    let r = run_case_with(scenario, contact, end_time, &[])?;
+    if let Some(f) = &r.failure {
+        anyhow::bail!("{scenario} with {contact}: {f}");
+    }
+    Ok(r)
+}
+
+/// As [`run_case`] with further overrides, keeping a run that stopped early
+/// (its `failure` says why).
+pub fn run_case_with(
     scenario: &str,
     contact: &str,
     end_time: f64,
-    out: &Path,
-) -> Result<(Value, PathBuf)> {
-    let mut s = railkec::cmd::run::load(&scenarios().join(scenario))?;
-    railkec::cmd::run::apply_overrides(&mut s, Some(contact), Some(end_time))?;
-    let outcome = railkec::cmd::run::run_scenario(&s, out, false)?;
-    if let Some(f) = &outcome.failure {
-        anyhow::bail!("{scenario} with {contact}: {f}");
-    }
-    Ok((outcome.summary, out.join("timeseries.csv")))
+    extra: &[Override],
+) -> Result<RunResult> {
+    let mut o = vec![
+        Override::new("contact.method", format!("\"{contact}\"")),
+        Override::new("scenario.end_time_s", format!("{end_time:?}")),
+    ];
+    o.extend_from_slice(extra);
+    let path = scenarios().join(scenario);
+    let s = read_scenario_with(&path, &o).map_err(|d| {
+        anyhow::anyhow!(
+            "{}",
+            d.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join("; ")
+        )
+    })?;
+    Ok(vehicle::scenario::vehicle(&s)?.build()?.run())
 }
 
-/// A column of a time-series CSV written by `railkec run`, with its times.
-pub fn column(csv: &Path, header: &str) -> Result<(Vec<f64>, Vec<f64>)> {
-    let text = std::fs::read_to_string(csv)?;
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let j = head
-        .iter()
-        .position(|h| *h == header)
-        .ok_or_else(|| anyhow::anyhow!("{}: no column {header}", csv.display()))?;
-    let mut t = Vec::new();
-    let mut v = Vec::new();
-    for l in lines {
-        let cells: Vec<&str> = l.split(',').collect();
-        t.push(cells[0].parse()?);
-        v.push(cells[j].parse().unwrap_or(f64::NAN));
-    }
-    Ok((t, v))
+/// A coordinate's time series (SI) of a run, with its times.
+pub fn coordinate(r: &RunResult, name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+    let v = r
+        .series
+        .coordinate(name)
+        .ok_or_else(|| anyhow::anyhow!("no coordinate {name} in the run"))?;
+    Ok((r.series.t.clone(), v))
 }
 
 /// Peak-to-peak range of `v` over the last `window` seconds.

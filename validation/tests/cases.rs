@@ -1,36 +1,24 @@
 //! Shortened case studies (CI): the behaviour of the paper's Sects. 7.2 and
 //! 7.4 with our profiles, and KEC against the elastic baseline.
 
-use std::path::PathBuf;
-
-use railkec::paper;
-use validation::{column, range_last, run_case};
-
-fn out(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("validation")
-        .join(name)
-}
-
-fn num(v: &serde_json::Value, path: &[&str]) -> f64 {
-    let mut v = v;
-    for p in path {
-        v = &v[*p];
-    }
-    v.as_f64().unwrap_or(f64::NAN)
-}
+use validation::{coordinate, paper, range_last, run_case};
+use wheel_rail::placement::Side;
 
 /// Sect. 7.2 behaviour: two-point contact on the outer (right) wheel in the
 /// R = 100 m curve, reached and stationary within 12 s (the curve starts at 3 s).
 #[test]
 fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
-    let dir = out("wheelset_kec");
-    let (s, csv) = run_case("wheelset_r100.toml", "kec", 12.0, &dir).expect("run");
-    let y = num(&s, &["final", "wheelset", "y_mm"]);
-    let ft = num(&s, &["wheels", "wheelset.right", "tread_fn_kn"]);
-    let ff = num(&s, &["wheels", "wheelset.right", "flange_fn_kn"]);
-    let fn_r = num(&s, &["wheels", "wheelset.right", "fn_kn"]);
-    let lf = num(&s, &["wheels", "wheelset.left", "flange_fn_kn"]);
+    let r = run_case("wheelset_r100.toml", "kec", 12.0).expect("run");
+    let s = &r.summary;
+    let y = s.body("wheelset").unwrap().y * 1e3;
+    let right = s.wheel("wheelset", Side::Right).unwrap();
+    let left = s.wheel("wheelset", Side::Left).unwrap();
+    let (ft, ff, fn_r, lf) = (
+        right.tread_normal * 1e-3,
+        right.flange_normal * 1e-3,
+        right.normal * 1e-3,
+        left.flange_normal * 1e-3,
+    );
     eprintln!(
         "wheelset R100 KEC: y = {y:.3} mm (paper {}), right F^t {ft:.3} F^f {ff:.3} F^n {fn_r:.3} kN (paper {} / {} / {})",
         paper::wheelset::Y_MM,
@@ -47,11 +35,11 @@ fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
         y < -4.9 && y > -6.3,
         "y = {y} mm is not between the root (5.0) and flank (6.26 mm) jumps"
     );
-    let (t, yy) = column(&csv, "wheelset.y_mm").unwrap();
-    let r = range_last(&t, &yy, 1.0);
+    let (t, yy) = coordinate(&r, "wheelset.y").unwrap();
+    let range = range_last(&t, &yy, 1.0) * 1e3;
     assert!(
-        r < 0.05,
-        "not stationary: y varies by {r:.4} mm over the last second"
+        range < 0.05,
+        "not stationary: y varies by {range:.4} mm over the last second"
     );
 }
 
@@ -60,9 +48,8 @@ fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
 /// ordering), stationary within the 8 s of Table 5.
 #[test]
 fn bogie_r1000_kec_ordering_and_stationary() {
-    let dir = out("bogie_kec");
-    let (s, csv) = run_case("bogie_r1000.toml", "kec", 8.0, &dir).expect("run");
-    let y = |b: &str| num(&s, &["final", b, "y_mm"]);
+    let r = run_case("bogie_r1000.toml", "kec", 8.0).expect("run");
+    let y = |b: &str| r.summary.body(b).unwrap().y * 1e3;
     let (yf, yb, yr) = (y("front_wheelset"), y("bogie_frame"), y("rear_wheelset"));
     eprintln!(
         "bogie R1000 KEC: front {yf:.3}, frame {yb:.3}, rear {yr:.3} mm (paper -12.11, -9.08, -7.94)"
@@ -72,11 +59,11 @@ fn bogie_r1000_kec_ordering_and_stationary() {
         "ordering front {yf} < frame {yb} < rear {yr} mm does not hold"
     );
     for b in ["front_wheelset", "rear_wheelset", "bogie_frame"] {
-        let (t, v) = column(&csv, &format!("{b}.y_mm")).unwrap();
-        let r = range_last(&t, &v, 1.0);
+        let (t, v) = coordinate(&r, &format!("{b}.y")).unwrap();
+        let range = range_last(&t, &v, 1.0) * 1e3;
         assert!(
-            r < 0.1,
-            "{b} not stationary: y varies by {r:.4} mm over the last second"
+            range < 0.1,
+            "{b} not stationary: y varies by {range:.4} mm over the last second"
         );
     }
 }
@@ -87,14 +74,16 @@ fn bogie_r1000_kec_ordering_and_stationary() {
 /// to 1.5 mm and 0.5 mrad.
 #[test]
 fn bogie_r1000_kec_agrees_with_elastic_contact() {
-    let (kec, _) = run_case("bogie_r1000.toml", "kec", 8.0, &out("bogie_kec_vs")).expect("kec run");
+    let kec = run_case("bogie_r1000.toml", "kec", 8.0).expect("kec run");
     for e in ["elastic-1", "elastic-2"] {
-        let (el, _) =
-            run_case("bogie_r1000.toml", e, 8.0, &out(&format!("bogie_{e}"))).expect("elastic run");
+        let el = run_case("bogie_r1000.toml", e, 8.0).expect("elastic run");
         for (body, _, _) in paper::TABLE4 {
-            let dy = num(&kec, &["final", body, "y_mm"]) - num(&el, &["final", body, "y_mm"]);
-            let dyaw =
-                num(&kec, &["final", body, "yaw_mrad"]) - num(&el, &["final", body, "yaw_mrad"]);
+            let (a, b) = (
+                kec.summary.body(body).unwrap(),
+                el.summary.body(body).unwrap(),
+            );
+            let dy = (a.y - b.y) * 1e3;
+            let dyaw = (a.yaw - b.yaw) * 1e3;
             eprintln!("{body}: KEC - {e}: {dy:+.3} mm, {dyaw:+.3} mrad");
             assert!(
                 dy.abs() <= 1.5 && dyaw.abs() <= 0.5,

@@ -48,6 +48,15 @@ impl Side {
     pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
 }
 
+impl std::fmt::Display for Side {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        })
+    }
+}
+
 /// Placement parameters of a wheelset on a track (SI). Defaults are the
 /// Manchester contact benchmark's (S1002 on UIC60 1:40).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,7 +8,6 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 
 use super::common::{PlacementArgs, ProfileArgs, pair};
-use crate::scenario::schema::ContactSpec;
 
 /// Options of `railkec kec-profile`.
 #[derive(Debug, Args)]
@@ -53,12 +52,13 @@ pub fn run(args: &KecProfileArgs) -> Result<()> {
         ));
     }
     let pair = pair(&args.profiles, &args.placement)?;
-    let spec = ContactSpec {
-        kec_forbidden_transition_mm: args.forbidden_transition_mm,
-        kec_approach_transition_mm: args.approach_transition_mm,
-        ..crate::scenario::schema::default_contact()
-    };
-    let ws = crate::model::kec_wheelset(&pair, &spec)?;
+    let settings = vehicle::KecSettings::with_regularization(
+        args.forbidden_transition_mm * 1e-3,
+        args.approach_transition_mm * 1e-3,
+    );
+    let wr = vehicle::WheelRail::from_pair(pair);
+    let ws = wr.kec_geometry(&settings)?;
+    let pair = wr.pair();
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }

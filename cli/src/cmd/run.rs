@@ -4,11 +4,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use serde_json::Value;
+use vehicle::RunResult;
+use vehicle::scenario::{Override, Scenario, read_scenario_with};
 
-use crate::model::{self, Model};
-use crate::report::{self, RunStats};
-use crate::scenario::{Scenario, read_scenario};
+use crate::report;
 
 /// Options of `railkec run`.
 #[derive(Debug, Args)]
@@ -19,12 +18,16 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Contact model, overriding the file's [contact] method:
-    /// kec | elastic-1 | elastic-2 (paper Table 3 presets).
+    /// kec | elastic-1 | elastic-2 (paper Table 3 presets) | elastic (the file's k_h, c_h).
     #[arg(long)]
     pub contact: Option<String>,
     /// Simulated time in s, overriding the file's end_time_s.
     #[arg(long)]
     pub end_time: Option<f64>,
+    /// Any other field, as PATH=VALUE (TOML value), e.g. --set motion.speed_m_s=15
+    /// --set 'body[wheelset].y_mm=2' --set contact.friction=0.2; repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
     /// Skip the PNG plots.
     #[arg(long)]
     pub no_plots: bool,
@@ -41,9 +44,35 @@ pub struct CheckArgs {
     pub scenarios: Vec<PathBuf>,
 }
 
-/// Reads a scenario, turning the list of problems into one error message.
-pub fn load(path: &Path) -> Result<Scenario> {
-    read_scenario(path).map_err(|d| {
+/// The overrides of the command-line options `--contact`, `--end-time` and `--set`.
+pub fn overrides(
+    contact: Option<&str>,
+    end_time: Option<f64>,
+    set: &[String],
+) -> Result<Vec<Override>> {
+    let mut o = Vec::new();
+    if let Some(c) = contact {
+        if !["kec", "elastic-1", "elastic-2", "elastic"].contains(&c) {
+            bail!("--contact: found \"{c}\", expected kec, elastic-1, elastic-2 or elastic");
+        }
+        o.push(Override::new("contact.method", format!("\"{c}\"")));
+    }
+    if let Some(t) = end_time {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--end-time: found {t}, expected a simulated time in s > 0");
+        }
+        o.push(Override::new("scenario.end_time_s", format!("{t:?}")));
+    }
+    for s in set {
+        o.push(Override::parse(s).map_err(|e| anyhow!("--set {e}"))?);
+    }
+    Ok(o)
+}
+
+/// Reads a scenario with `overrides` applied, turning the list of problems
+/// into one error message.
+pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Scenario> {
+    read_scenario_with(path, overrides).map_err(|d| {
         anyhow!(
             "{} problem(s) in the scenario:\n  {}",
             d.len(),
@@ -55,168 +84,100 @@ pub fn load(path: &Path) -> Result<Scenario> {
     })
 }
 
-/// Applies command-line overrides to a scenario.
-pub fn apply_overrides(
-    s: &mut Scenario,
-    contact: Option<&str>,
-    end_time: Option<f64>,
-) -> Result<()> {
-    if let Some(c) = contact {
-        match c {
-            "kec" => s.contact.method = crate::scenario::schema::ContactMethod::Kec,
-            "elastic-1" | "elastic-2" => {
-                let (_, k, ch) = crate::scenario::schema::ELASTIC_PRESETS
-                    .iter()
-                    .find(|(n, _, _)| *n == c)
-                    .copied()
-                    .expect("preset exists");
-                s.contact.method = crate::scenario::schema::ContactMethod::Elastic;
-                s.contact.k_h = k;
-                s.contact.c_h = ch;
-            }
-            "elastic" => {
-                if !(s.contact.k_h.is_finite() && s.contact.c_h.is_finite()) {
-                    bail!("--contact elastic needs k_h and c_h in the scenario's [contact] table");
-                }
-                s.contact.method = crate::scenario::schema::ContactMethod::Elastic;
-            }
-            other => {
-                bail!("--contact: found \"{other}\", expected kec, elastic-1, elastic-2 or elastic")
-            }
-        }
-        s.contact.preset = c.to_string();
-    }
-    if let Some(t) = end_time {
-        if !(t.is_finite() && t > 0.0) {
-            bail!("--end-time: found {t}, expected a simulated time in s > 0");
-        }
-        s.end_time_s = t;
-        s.output.summary_window_s = s.output.summary_window_s.min(t);
-    }
-    Ok(())
+/// Reads a scenario as the file says.
+pub fn load(path: &Path) -> Result<Scenario> {
+    load_with(path, &[])
 }
 
 /// What a run produced.
 pub struct RunOutcome {
+    /// The typed result (time series, summary, failure).
+    pub result: RunResult,
     /// The `summary.json` content.
-    pub summary: Value,
-    /// The failure message, if the run stopped early.
-    pub failure: Option<String>,
+    pub summary_json: serde_json::Value,
     /// Plot files written (relative to the output folder).
     pub plots: Vec<String>,
+}
+
+impl RunOutcome {
+    /// The failure message, if the run stopped early.
+    pub fn failure(&self) -> Option<String> {
+        self.result.failure.as_ref().map(|f| f.to_string())
+    }
 }
 
 /// Runs a scenario and writes its outputs to `out`; a failed simulation
 /// still writes everything computed up to the failure.
 pub fn run_scenario(s: &Scenario, out: &Path, plots: bool) -> Result<RunOutcome> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let Model {
-        system,
-        options,
-        wheelsets,
-        bodies,
-        contact,
-        kec,
-        nadal_limit,
-        ..
-    } = model::build(s)?;
-    let mut bar = Progress::new(s.end_time_s, &format!("{} ({contact})", s.name));
-    let (result, failure) =
-        match engine::simulate_with_progress(system, &options, &mut |t| bar.update(t)) {
-            Ok(r) => (r, None),
-            Err(f) => {
-                let msg = format!("simulation stopped: {}", f.error);
-                (f.partial, Some(msg))
-            }
-        };
+    let model = vehicle::scenario::vehicle(s)?.build()?;
+    let mut bar = Progress::new(s.end_time_s, &format!("{} ({})", s.name, s.contact.preset));
+    let result = model.run_with_progress(&mut |t| bar.update(t));
     bar.finish();
     let nominal = |body: &str| -> Option<f64> {
-        s.bodies.iter().find(|b| b.name == body).map(|b| b.height_m)
+        result
+            .bodies
+            .iter()
+            .find(|b| b.name == body)
+            .map(|b| b.nominal_z)
     };
     let cols = report::columns(&result.series, &nominal);
     report::write_csv(&out.join("timeseries.csv"), &cols)?;
-    let stats = RunStats {
-        wall_s: result.wall_time,
-        steps: result.integrator_stats.steps,
-        rejected_steps: result.integrator_stats.rejected_steps,
-        rhs_evals: result.integrator_stats.rhs_evals,
-        jacobian_evals: result.integrator_stats.jacobian_evals,
-        lu_factorisations: result.integrator_stats.lu_factorisations,
-        constraint_evals: result.engine_stats.constraint_evaluations,
-        contact_evals: match (&kec, &result.system) {
-            (Some(ws), _) => ws.counts().residual_evals,
-            (None, Some(sys)) => wheelsets
-                .iter()
-                .flat_map(|w| sys.force_element(w.contact_handle).work_counters())
-                .filter(|(name, _)| *name == "newton_iterations")
-                .map(|(_, n)| n)
-                .sum(),
-            (None, None) => 0,
-        },
-    };
-    let ws_pairs: Vec<(String, String)> = wheelsets
+    let summary_json = report::summary_json(&result.summary);
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&summary_json)? + "\n",
+    )
+    .with_context(|| format!("writing {}", out.join("summary.json").display()))?;
+    let bodies: Vec<String> = result.bodies.iter().map(|b| b.name.clone()).collect();
+    let ws_pairs: Vec<(String, String)> = result
+        .wheelsets
         .iter()
         .map(|w| (w.name.clone(), w.contact_element.clone()))
         .collect();
-    let summary = report::summary(
-        &s.name,
-        &contact,
-        result.t_reached,
-        &stats,
-        &cols,
-        &bodies,
-        &ws_pairs,
-        s.output.summary_window_s,
-        failure.as_deref(),
-        nadal_limit,
-    );
-    std::fs::write(
-        out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)? + "\n",
-    )
-    .with_context(|| format!("writing {}", out.join("summary.json").display()))?;
     let files = if plots && s.output.plots && result.series.len() > 1 {
         report::plots(
             out,
             &cols,
             &bodies,
             &ws_pairs,
-            &format!("{}, {}", s.name, contact),
-            nadal_limit,
+            &format!("{}, {}", s.name, result.summary.contact),
+            result.nadal_limit,
         )?
     } else {
         Vec::new()
     };
     Ok(RunOutcome {
-        summary,
-        failure,
+        result,
+        summary_json,
         plots: files,
     })
 }
 
 /// `railkec run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let mut s = load(&args.scenario)?;
-    apply_overrides(&mut s, args.contact.as_deref(), args.end_time)?;
+    let o = overrides(args.contact.as_deref(), args.end_time, &args.set)?;
+    let s = load_with(&args.scenario, &o)?;
     let outcome = run_scenario(&s, &args.out, !args.no_plots)?;
     if args.stats {
-        let st = &outcome.summary["stats"];
+        let sm = &outcome.result.summary;
+        let st = &sm.stats;
         eprintln!(
-            "{} ({}): {} s simulated in {} s wall; {} steps, {} RHS evaluations ({} per step), {} Jacobians, {} contact evaluations ({} per step)",
+            "{} ({}): {} s simulated in {:.3} s wall; {} steps, {} RHS evaluations ({:.2} per step), {} Jacobians, {} contact evaluations ({:.2} per step)",
             s.name,
-            outcome.summary["contact"].as_str().unwrap_or("?"),
-            outcome.summary["simulated_s"],
-            st["wall_s"],
-            st["steps"],
-            st["rhs_evals"],
-            st["rhs_evals_per_step"],
-            st["jacobian_evals"],
-            st["contact_evals"],
-            st["contact_evals_per_step"],
+            sm.contact,
+            sm.simulated,
+            st.wall_s,
+            st.steps,
+            st.rhs_evals,
+            st.rhs_per_step(),
+            st.jacobian_evals,
+            st.contact_evals,
+            st.contact_evals_per_step(),
         );
     }
     println!("wrote {}", args.out.join("summary.json").display());
-    if let Some(f) = outcome.failure {
+    if let Some(f) = outcome.failure() {
         bail!(
             "{f} (outputs up to that time are in {})",
             args.out.display()
@@ -225,20 +186,25 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-/// `railkec check`.
+/// `railkec check`: every file is read and its vehicle built (profiles,
+/// tables, initial contact and equilibrium) without simulating, so that
+/// `check` accepts exactly what `run` accepts.
 pub fn check(args: &CheckArgs) -> Result<()> {
     let mut problems = Vec::new();
     for p in &args.scenarios {
-        match read_scenario(p) {
-            Ok(s) => println!(
-                "{}: ok ({} bodies, {} suspension elements, {} track segments, contact {})",
-                p.display(),
-                s.bodies.len(),
-                s.suspensions.len(),
-                s.track.segments.len(),
-                s.contact.preset
-            ),
-            Err(d) => problems.extend(d),
+        match read_scenario_with(p, &[]) {
+            Ok(s) => match vehicle::scenario::vehicle(&s).and_then(|b| b.build()) {
+                Ok(_) => println!(
+                    "{}: ok ({} bodies, {} suspension elements, {} track segments, contact {})",
+                    p.display(),
+                    s.bodies.len(),
+                    s.suspensions.len(),
+                    s.track.segments.len(),
+                    s.contact.preset
+                ),
+                Err(e) => problems.push(format!("{}: {}", p.display(), error_chain(&e))),
+            },
+            Err(d) => problems.extend(d.iter().map(|x| x.to_string())),
         }
     }
     if problems.is_empty() {
@@ -248,6 +214,21 @@ pub fn check(args: &CheckArgs) -> Result<()> {
         eprintln!("{d}");
     }
     bail!("{} problem(s) found", problems.len())
+}
+
+/// An error with its sources, `outer: inner: ...`.
+pub fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        cur = c.source();
+    }
+    s
 }
 
 /// A progress bar on stderr for runs longer than a second: simulated time,

@@ -63,7 +63,19 @@ impl<'i> Document<'i> {
     /// Parses `source` (the text of `file`). A TOML syntax error is returned
     /// as diagnostics (with best-effort recovery, so several may be listed).
     pub fn parse(file: &Path, source: &'i str) -> Result<Self, Vec<Diagnostic>> {
-        let (root, errors) = DeTable::parse_recoverable(source);
+        Self::parse_with(file, source, &[])
+    }
+
+    /// As [`Self::parse`], then applies `overrides` (in order) to the
+    /// document before anything is read, so that the overridden values are
+    /// validated like the file's own. A bad override path or value is a
+    /// diagnostic naming the override.
+    pub fn parse_with(
+        file: &Path,
+        source: &'i str,
+        overrides: &'i [Override],
+    ) -> Result<Self, Vec<Diagnostic>> {
+        let (mut root, errors) = DeTable::parse_recoverable(source);
         if !errors.is_empty() {
             return Err(errors
                 .into_iter()
@@ -81,6 +93,21 @@ impl<'i> Document<'i> {
                     }
                 })
                 .collect());
+        }
+        let problems: Vec<Diagnostic> = overrides
+            .iter()
+            .filter_map(|o| {
+                o.apply(root.get_mut()).err().map(|message| Diagnostic {
+                    file: file.to_path_buf(),
+                    line: 0,
+                    column: 0,
+                    field: format!("override {}", o.path),
+                    message,
+                })
+            })
+            .collect();
+        if !problems.is_empty() {
+            return Err(problems);
         }
         Ok(Self {
             file: file.to_path_buf(),
@@ -128,6 +155,122 @@ impl<'i> Document<'i> {
     /// The file the document came from.
     pub fn file(&self) -> &Path {
         &self.file
+    }
+}
+
+/// A change of one scenario value by field path, applied to the document
+/// before it is read (command-line options, sweeps).
+///
+/// The path is dotted, with `[i]` for the i-th table of an array of tables
+/// or `[name]` for the one whose `name` is `name`: `motion.speed_m_s`,
+/// `track.segment[2].radius_m`, `body[front_wheelset].y_mm`,
+/// `contact.method`. The value is TOML text: `12.5`, `"elastic-1"`, `true`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// Dotted field path.
+    pub path: String,
+    /// The new value as TOML text.
+    pub value: String,
+}
+
+impl Override {
+    /// An override of `path` with the TOML value text `value`.
+    pub fn new(path: impl Into<String>, value: impl Into<String>) -> Self {
+        Self {
+            path: path.into(),
+            value: value.into(),
+        }
+    }
+
+    /// Parses `path=value`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (p, v) = text
+            .split_once('=')
+            .ok_or_else(|| format!("\"{text}\": expected PATH=VALUE, e.g. motion.speed_m_s=15"))?;
+        Ok(Self::new(p.trim(), v.trim()))
+    }
+
+    fn apply<'i>(&'i self, root: &mut DeTable<'i>) -> Result<(), String> {
+        let value = DeValue::parse(&self.value).map_err(|e| {
+            format!(
+                "value `{}` is not a TOML value ({}); strings need quotes, e.g. \"elastic-1\"",
+                self.value,
+                e.message()
+            )
+        })?;
+        let value = value.into_inner();
+        let segments: Vec<&str> = self.path.split('.').collect();
+        if segments.iter().any(|s| s.is_empty()) {
+            return Err("empty path segment".into());
+        }
+        let mut table: &mut DeTable<'i> = root;
+        for (k, seg) in segments.iter().enumerate() {
+            let (key, index) = match seg.split_once('[') {
+                Some((key, rest)) => {
+                    let idx = rest.strip_suffix(']').ok_or_else(|| {
+                        format!("segment `{seg}`: expected KEY[INDEX] or KEY[NAME]")
+                    })?;
+                    (key, Some(idx))
+                }
+                None => (*seg, None),
+            };
+            let last = k + 1 == segments.len();
+            if last && index.is_none() {
+                let span = table
+                    .iter()
+                    .find(|(kk, _)| kk.get_ref().as_ref() == key)
+                    .map_or(0..0, |(_, v)| v.span());
+                let existing = table
+                    .keys()
+                    .find(|kk| kk.get_ref().as_ref() == key)
+                    .cloned();
+                let entry_key =
+                    existing.unwrap_or_else(|| Spanned::new(span.clone(), key.to_string().into()));
+                table.insert(entry_key, Spanned::new(span, value));
+                return Ok(());
+            }
+            let entry = table
+                .iter_mut()
+                .find(|(kk, _)| kk.get_ref().as_ref() == key)
+                .map(|(_, v)| v)
+                .ok_or_else(|| format!("no table `{key}` in the file to override inside"))?;
+            let next = match (entry.get_mut(), index) {
+                (DeValue::Table(t), None) => t,
+                (DeValue::Array(a), Some(idx)) => {
+                    let n = a.len();
+                    let found = match idx.parse::<usize>() {
+                        Ok(i) => a.get_mut(i).ok_or_else(|| {
+                            format!("`{key}` has {n} entries; index {idx} is out of range")
+                        })?,
+                        Err(_) => a
+                            .iter_mut()
+                            .find(|v| match v.get_ref() {
+                                DeValue::Table(t) => t.iter().any(|(kk, vv)| {
+                                    kk.get_ref().as_ref() == "name"
+                                        && matches!(vv.get_ref(), DeValue::String(s) if s.as_ref() == idx)
+                                }),
+                                _ => false,
+                            })
+                            .ok_or_else(|| format!("no `{key}` entry named \"{idx}\""))?,
+                    };
+                    match found.get_mut() {
+                        DeValue::Table(t) => t,
+                        _ => return Err(format!("`{key}[{idx}]` is not a table")),
+                    }
+                }
+                (DeValue::Array(_), None) => {
+                    return Err(format!(
+                        "`{key}` is a list of tables: say which, `{key}[0]` or `{key}[NAME]`"
+                    ));
+                }
+                (_, _) => return Err(format!("`{seg}` is not a table or a list of tables")),
+            };
+            table = next;
+            if last {
+                return Err("the path ends at a table; name a field".into());
+            }
+        }
+        Ok(())
     }
 }
 

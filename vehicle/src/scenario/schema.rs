@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::reader::{Diagnostic, Document, Range, Table};
+use super::reader::{Diagnostic, Document, Override, Range, Table};
 
 /// A whole scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,6 +251,16 @@ pub struct OutputSpec {
 
 /// Reads and validates a scenario file, returning every problem at once.
 pub fn read_scenario(path: &Path) -> Result<Scenario, Vec<Diagnostic>> {
+    read_scenario_with(path, &[])
+}
+
+/// As [`read_scenario`] with `overrides` applied to the file's values before
+/// validation (so a command-line `--end-time` or a sweep's value is checked
+/// exactly as the file's own).
+pub fn read_scenario_with(
+    path: &Path,
+    overrides: &[Override],
+) -> Result<Scenario, Vec<Diagnostic>> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         vec![Diagnostic {
             file: path.to_path_buf(),
@@ -260,13 +270,22 @@ pub fn read_scenario(path: &Path) -> Result<Scenario, Vec<Diagnostic>> {
             message: format!("cannot read: {e}"),
         }]
     })?;
-    parse_scenario(path, &text)
+    parse_scenario_with(path, &text, overrides)
 }
 
 /// Parses and validates scenario text (`path` names it in messages and
 /// anchors relative file names).
 pub fn parse_scenario(path: &Path, text: &str) -> Result<Scenario, Vec<Diagnostic>> {
-    let doc = Document::parse(path, text)?;
+    parse_scenario_with(path, text, &[])
+}
+
+/// As [`parse_scenario`] with `overrides` applied first.
+pub fn parse_scenario_with(
+    path: &Path,
+    text: &str,
+    overrides: &[Override],
+) -> Result<Scenario, Vec<Diagnostic>> {
+    let doc = Document::parse_with(path, text, overrides)?;
     let scenario = {
         let root = doc.root();
         let s = read_root(&doc, &root);
@@ -384,14 +403,11 @@ fn read_root(doc: &Document<'_>, root: &Table<'_, '_>) -> Scenario {
             );
         }
     }
-    if output.summary_window_s > end_time_s {
-        root.report(
-            "output",
-            format!(
-                "summary_window_s = {} is longer than end_time_s = {end_time_s}",
-                output.summary_window_s
-            ),
-        );
+    // A window longer than the run averages the whole run (a shortened run,
+    // `--end-time`, keeps the file's window this way).
+    let mut output = output;
+    if end_time_s.is_finite() && output.summary_window_s > end_time_s {
+        output.summary_window_s = end_time_s;
     }
     Scenario {
         file: doc.file().to_path_buf(),
@@ -581,8 +597,13 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
     let f = |key: &'static str, default: f64, r: Range| {
         t.as_ref().map_or(default, |t| t.f64_or(key, default, r))
     };
-    let k_h = f("k_h", pk, Range::Positive);
-    let c_h = f("c_h", pc, Range::NonNegative);
+    // The presets set Table 3's values; the file's k_h and c_h are checked
+    // always and used with method = "elastic" only.
+    let (k_h, c_h) = (
+        f("k_h", pk, Range::Positive),
+        f("c_h", pc, Range::NonNegative),
+    );
+    let (k_h, c_h) = if pk.is_nan() { (k_h, c_h) } else { (pk, pc) };
     if preset == "elastic"
         && (k_h.is_nan() || c_h.is_nan())
         && let Some(t) = &t
