@@ -19,8 +19,9 @@
 //!    Eq. 11/12 from the same lambda (the paper's Sect. 6 scheme at a steady
 //!    state, where the previous step's lambda is the current one).
 //! 3. Creepages are computed here from the rigid-body motion: the wheel's
-//!    material point at the real contact point moves with v = V (1 - y/R) e_x
-//!    + omega x arm, omega = Omega e_z + w a (a the rolled, yawed axle); the
+//!    material point at the real contact point moves with
+//!    `v = V (1 - y/R) e_x + omega x arm`, `omega = Omega e_z + w a` (a the
+//!    rolled, yawed axle); the
 //!    rail is fixed. Patch axes from the rotated rail normal and the wheelset's
 //!    rolling direction. Hertz (with the 1 1/m floor on the relative lateral
 //!    curvature, as the element) and Polach give the tangential forces.
