@@ -236,6 +236,14 @@ impl WheelRail {
     ) -> Result<Arc<Self>, VehicleError> {
         let pair = WheelRailPair::new(wheel, rail, placement)
             .map_err(|source| VehicleError::Placement { source })?;
+        // A pair that cannot hold a centred wheelset is named as such here,
+        // not later as a failed contact solve deep in a table build.
+        pair.solve(0.0).map_err(|source| VehicleError::DoesNotFit {
+            gauge_mm: placement.gauge * 1e3,
+            back_to_back_mm: placement.back_to_back * 1e3,
+            cant_mrad: placement.cant * 1e3,
+            source,
+        })?;
         Ok(Self::from_pair(pair))
     }
 

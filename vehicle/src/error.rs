@@ -43,6 +43,23 @@ pub enum VehicleError {
         #[source]
         source: WheelRailError,
     },
+    /// The centred wheelset does not sit on the rails with these placement
+    /// parameters (for example a gauge smaller than the back-to-back
+    /// distance plus two flange thicknesses).
+    #[error(
+        "wheel-rail placement: the centred wheelset does not fit on the rails (gauge {gauge_mm} mm, back-to-back {back_to_back_mm} mm, rail inclination {cant_mrad:.1} mrad): the contact geometry at y = 0 fails ({source}); check the gauge and back-to-back distance"
+    )]
+    DoesNotFit {
+        /// Track gauge, mm.
+        gauge_mm: f64,
+        /// Wheel back-to-back distance, mm.
+        back_to_back_mm: f64,
+        /// Rail inclination, mrad.
+        cant_mrad: f64,
+        /// The contact solver's error at y = 0.
+        #[source]
+        source: WheelRailError,
+    },
     /// The track could not be built.
     #[error("track: {source}")]
     Track {

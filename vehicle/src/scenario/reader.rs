@@ -329,6 +329,8 @@ pub enum Range {
     NonNegative,
     /// Inside [lo, hi].
     Within(f64, f64),
+    /// Inside (0, hi].
+    PositiveAtMost(f64),
 }
 
 impl Range {
@@ -344,6 +346,8 @@ impl Range {
             Range::NonNegative => Err(format!("found {v}, expected a value >= 0")),
             Range::Within(lo, hi) if (lo..=hi).contains(&v) => Ok(()),
             Range::Within(lo, hi) => Err(format!("found {v}, expected a value in [{lo}, {hi}]")),
+            Range::PositiveAtMost(hi) if v > 0.0 && v <= hi => Ok(()),
+            Range::PositiveAtMost(hi) => Err(format!("found {v}, expected a value in (0, {hi}]")),
         }
     }
 }

@@ -8,6 +8,8 @@
 
 use std::path::{Path, PathBuf};
 
+use wheel_rail::hertz::ElasticMaterial;
+
 use super::reader::{Diagnostic, Document, Override, Range, Table};
 
 /// A whole scenario.
@@ -149,10 +151,6 @@ pub struct ContactSpec {
     /// Poisson's ratio of wheel and rail (-).
     pub poisson: f64,
 }
-
-/// Paper Table 3 presets: (k_h N/m^1.5, c_h N s/m^2).
-pub const ELASTIC_PRESETS: [(&str, f64, f64); 2] =
-    [("elastic-1", 1e10, 1e7), ("elastic-2", 1e12, 1e7)];
 
 /// Kind of body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -571,8 +569,8 @@ pub fn default_contact() -> ContactSpec {
         polach_b_s_per_m: 0.0,
         polach_ka: 1.0,
         polach_ks: 1.0,
-        young_gpa: 210.0,
-        poisson: 0.3,
+        young_gpa: ElasticMaterial::STEEL.youngs_modulus * 1e-9,
+        poisson: ElasticMaterial::STEEL.poisson_ratio,
     }
 }
 
@@ -590,10 +588,9 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
     } else {
         ContactMethod::Elastic
     };
-    let (pk, pc) = ELASTIC_PRESETS
-        .iter()
-        .find(|(n, _, _)| *n == preset)
-        .map_or((f64::NAN, f64::NAN), |(_, k, c)| (*k, *c));
+    // Paper Table 3 presets (one definition: contact_elastic::NormalLaw).
+    let (pk, pc) = contact_elastic::NormalLaw::preset(&preset)
+        .map_or((f64::NAN, f64::NAN), |n| (n.k_h, n.c_h));
     let f = |key: &'static str, default: f64, r: Range| {
         t.as_ref().map_or(default, |t| t.f64_or(key, default, r))
     };
@@ -620,13 +617,21 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
         kec_approach_transition_mm: f("approach_transition_mm", 0.5, Range::Within(0.0, 10.0)),
         k_h,
         c_h,
-        mu0: f("friction", 0.3, Range::Within(0.0, 2.0)),
-        polach_a: f("polach_a", 1.0, Range::Within(0.0, 1.0)),
+        mu0: f("friction", 0.3, Range::PositiveAtMost(2.0)),
+        polach_a: f("polach_a", 1.0, Range::PositiveAtMost(1.0)),
         polach_b_s_per_m: f("polach_b_s_per_m", 0.0, Range::NonNegative),
-        polach_ka: f("polach_ka", 1.00, Range::Within(0.0, 10.0)),
-        polach_ks: f("polach_ks", 1.0, Range::Within(0.0, 10.0)),
-        young_gpa: f("young_gpa", 210.0, Range::Positive),
-        poisson: f("poisson", 0.3, Range::Within(0.0, 0.5)),
+        polach_ka: f("polach_ka", 1.00, Range::PositiveAtMost(10.0)),
+        polach_ks: f("polach_ks", 1.0, Range::PositiveAtMost(10.0)),
+        young_gpa: f(
+            "young_gpa",
+            ElasticMaterial::STEEL.youngs_modulus * 1e-9,
+            Range::Positive,
+        ),
+        poisson: f(
+            "poisson",
+            ElasticMaterial::STEEL.poisson_ratio,
+            Range::Within(0.0, 0.49),
+        ),
     };
     if let Some(t) = &t {
         t.finish();
