@@ -45,7 +45,6 @@ pub mod body;
 pub mod constraint;
 pub mod error;
 pub mod force;
-pub mod linalg;
 pub mod sim;
 pub mod system;
 pub mod test_models;

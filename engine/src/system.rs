@@ -48,7 +48,7 @@ use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody};
 use crate::constraint::{Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch};
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceHandle, OutputName};
-use crate::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
+use integrators::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
 
 /// How constrained systems are written for the integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
