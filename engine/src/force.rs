@@ -7,9 +7,10 @@
 use nalgebra::{Matrix3, Vector3};
 use wheel_rail::track::Track;
 
-use crate::body::{BodyHandle, BodyKinematics, RigidBody};
+use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody};
 use crate::constraint::ConstraintHandle;
 use crate::error::EngineError;
+use crate::suspension::{Attachment, BushingParameters, GeneralBushing};
 
 /// Index of a force element in its [`crate::System`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -45,6 +46,9 @@ pub struct ForceContext<'a> {
     pub(crate) reactions: &'a [f64],
     pub(crate) reaction_offsets: &'a [usize],
     pub(crate) extra_offsets: &'a [usize],
+    /// The internal states of the element being evaluated (see
+    /// [`ForceElement::num_states`]); empty for elements without any.
+    pub(crate) states: &'a [f64],
 }
 
 impl<'a> ForceContext<'a> {
@@ -104,15 +108,27 @@ impl<'a> ForceContext<'a> {
     pub fn reactions(&self, c: ConstraintHandle) -> &[f64] {
         &self.reactions[self.reaction_offsets[c.0]..self.reaction_offsets[c.0 + 1]]
     }
+    /// The current values of the evaluated element's own internal states
+    /// ([`ForceElement::num_states`] of them, in the element's units).
+    pub fn states(&self) -> &[f64] {
+        self.states
+    }
 }
 
 /// Per-body accumulated force (global, at the centre of mass) and torque
-/// (global, about the centre of mass), N and N m.
+/// (global, about the centre of mass), N and N m, plus generalised forces
+/// added directly to a body coordinate's equation, and the rates of the
+/// evaluated element's internal states.
 #[derive(Debug, Clone, Default)]
 pub struct BodyWrenches {
     pub(crate) force: Vec<Vector3<f64>>,
     pub(crate) torque: Vec<Vector3<f64>>,
+    pub(crate) generalized: Vec<[f64; 6]>,
     pub(crate) kin_rot: Vec<Matrix3<f64>>,
+    /// Rates of all internal states of all elements.
+    pub(crate) state_rates: Vec<f64>,
+    /// The evaluated element's range in `state_rates`.
+    pub(crate) state_range: std::ops::Range<usize>,
 }
 
 impl BodyWrenches {
@@ -120,7 +136,10 @@ impl BodyWrenches {
         Self {
             force: vec![Vector3::zeros(); n],
             torque: vec![Vector3::zeros(); n],
+            generalized: vec![[0.0; 6]; n],
             kin_rot: vec![Matrix3::identity(); n],
+            state_rates: Vec::new(),
+            state_range: 0..0,
         }
     }
     pub(crate) fn clear(&mut self) {
@@ -130,6 +149,24 @@ impl BodyWrenches {
         for t in &mut self.torque {
             *t = Vector3::zeros();
         }
+        for g in &mut self.generalized {
+            *g = [0.0; 6];
+        }
+        self.state_rates.fill(0.0);
+    }
+    /// Adds a generalised force `value` directly to the equation of body
+    /// coordinate `c` (N for `s`, `y`, `z`; N m for the angles): the
+    /// virtual-work share of a force that does not act through the body's
+    /// rigid-body point kinematics (e.g. an axle box that does not spin with
+    /// its wheelset, [`crate::suspension::Anchor::AxleBox`]).
+    pub fn add_generalized_force(&mut self, b: BodyHandle, c: Coord, value: f64) {
+        self.generalized[b.0][c.index()] += value;
+    }
+    /// The rates (time derivatives) of the evaluated element's internal
+    /// states, to be written by elements with [`ForceElement::num_states`] > 0
+    /// (zero on entry).
+    pub fn state_rates_mut(&mut self) -> &mut [f64] {
+        &mut self.state_rates[self.state_range.clone()]
     }
     /// Adds a force (global, N) acting at the centre of mass.
     pub fn add_force(&mut self, b: BodyHandle, f: &Vector3<f64>) {
@@ -194,6 +231,34 @@ pub trait ForceElement: Send {
     fn outputs_in_place(&self, ctx: &ForceContext, out: &mut [f64]) {
         let _ = (ctx, out);
     }
+    /// Elastic energy stored in the element at the state in `ctx`, J (for
+    /// energy checks: the element's conservative forces are `-dV/dq`).
+    /// Default: zero.
+    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+        let _ = ctx;
+        0.0
+    }
+    /// Number of first-order internal states the element owns (e.g. the
+    /// deflection of the damper in a series spring-damper). The system
+    /// integrates them with the body states (they follow the body velocities
+    /// in the integrator's state vector) and includes them in the Jacobian;
+    /// the element reads them with [`ForceContext::states`] and writes their
+    /// rates with [`BodyWrenches::state_rates_mut`] in
+    /// [`Self::add_forces_in_place`]. Default: none.
+    fn num_states(&self) -> usize {
+        0
+    }
+    /// Names and units of the internal states (as many as [`Self::num_states`]).
+    fn state_names(&self) -> Vec<OutputName> {
+        Vec::new()
+    }
+    /// The internal states at rest for the configuration in `ctx` (the
+    /// quasi-static value, used at the start and during the static
+    /// equilibrium). Default: zeros.
+    fn initial_states_in_place(&self, ctx: &ForceContext, states: &mut [f64]) {
+        let _ = ctx;
+        states.fill(0.0);
+    }
 }
 
 /// Uniform gravity on a set of bodies.
@@ -248,14 +313,28 @@ pub enum ElementFrame {
     Body(BodyHandle),
     /// The track frame at a body's arc length.
     TrackAt(BodyHandle),
+    /// A body's frame without its pitch rotation
+    /// ([`BodyKinematics::rotation_without_pitch`]): the non-rotating
+    /// axle-box frame of a wheelset.
+    AxleBox(BodyHandle),
 }
 
 impl ElementFrame {
-    fn rotation(&self, ctx: &ForceContext) -> Matrix3<f64> {
+    /// The frame's rotation (frame -> global) for the state in `ctx`.
+    pub fn rotation(&self, ctx: &ForceContext) -> Matrix3<f64> {
         match *self {
             ElementFrame::Global => Matrix3::identity(),
             ElementFrame::Body(b) => ctx.kinematics(b).rotation,
             ElementFrame::TrackAt(b) => ctx.kinematics(b).track_rotation,
+            ElementFrame::AxleBox(b) => ctx.kinematics(b).rotation_without_pitch,
+        }
+    }
+    /// The body the frame moves with, if any (`TrackAt` moves with a body's
+    /// arc length but is not fixed to it: `None`).
+    pub fn body(&self) -> Option<BodyHandle> {
+        match *self {
+            ElementFrame::Body(b) | ElementFrame::AxleBox(b) => Some(b),
+            ElementFrame::Global | ElementFrame::TrackAt(_) => None,
         }
     }
 }
@@ -329,46 +408,36 @@ pub enum BushingEnd {
     /// (track-frame offset from the centreline, m): a suspension to "ground"
     /// that travels with the body.
     Track(Vector3<f64>),
+    /// A point of a wheelset's non-rotating axle box (the body frame without
+    /// its pitch angle, offset from the centre of mass, m).
+    AxleBox(BodyHandle, Vector3<f64>),
 }
 
 /// Linear spring-damper between two points, with axial and shear stiffness and
-/// damping in a chosen frame (the paper's primary suspension, Sect. 7.3).
+/// damping in a chosen frame (the paper's primary suspension, Sect. 7.3): a
+/// [`GeneralBushing`] with `K = diag(k_shear, k_shear, k_axial)` (axial
+/// along the frame's Z, see [`Bushing::with_axial_axis`]), unit axes and
+/// [`FrameTerms::Omitted`](crate::suspension::FrameTerms::Omitted).
 ///
 /// With `d = p2 - p1` (global) and `v = v2 - v1`, the frame components are
 /// `d_f = R^T d - undeformed`, `v_f = R^T v`; the force on body 1 is
-/// `R (K d_f + C v_f + preload)` with `K = diag(k_shear, k_shear, k_axial)`
-/// when the axial direction is the frame's Z (see [`Bushing::axial_axis`]),
-/// and the opposite force acts on end 2.
+/// `R (K d_f + C v_f + preload)` and the opposite force acts on end 2. The
+/// force is zero where `d_f = 0`, i.e. where the two points are `undeformed`
+/// apart (by default where they coincide), not in whatever configuration the
+/// run starts from.
 #[derive(Debug, Clone)]
 pub struct Bushing {
-    name: String,
-    bodies: Vec<BodyHandle>,
-    /// First end: body and body-frame point, m.
-    pub body1: BodyHandle,
-    /// First end's point, body-1 frame offset from its centre of mass, m.
-    pub point1: Vector3<f64>,
-    /// Second end.
-    pub end2: BushingEnd,
-    /// Frame of the stiffness and damping axes.
-    pub frame: ElementFrame,
-    /// Axial axis index in `frame` (0 = X, 1 = Y, 2 = Z).
-    pub axial_axis: usize,
-    /// Axial stiffness, N/m.
-    pub k_axial: f64,
-    /// Shear stiffness (both other axes), N/m.
-    pub k_shear: f64,
-    /// Axial damping, N s/m.
-    pub c_axial: f64,
-    /// Shear damping, N s/m.
-    pub c_shear: f64,
-    /// Relative displacement (frame components, m) at which the spring force is zero.
-    pub undeformed: Vector3<f64>,
-    /// Constant force on body 1 (frame components, N), e.g. a static preload.
-    pub preload: Vector3<f64>,
+    inner: GeneralBushing,
+    axial_axis: usize,
+    k_axial: f64,
+    k_shear: f64,
+    c_axial: f64,
+    c_shear: f64,
 }
 
 impl Bushing {
     /// A bushing between `point1` on `body1` and `end2`, axial along `frame`'s Z.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: impl Into<String>,
         body1: BodyHandle,
@@ -380,119 +449,98 @@ impl Bushing {
         c_axial: f64,
         c_shear: f64,
     ) -> Self {
-        let mut bodies = vec![body1];
-        if let BushingEnd::Body(b2, _) = end2
-            && b2 != body1
-        {
-            bodies.push(b2);
-        }
-        if let ElementFrame::Body(b) | ElementFrame::TrackAt(b) = frame
-            && !bodies.contains(&b)
-        {
-            bodies.push(b);
-        }
-        Self {
-            name: name.into(),
-            bodies,
-            body1,
-            point1,
-            end2,
-            frame,
+        let end2 = match end2 {
+            BushingEnd::Body(b, p) => Attachment::body(b, p),
+            BushingEnd::Track(p) => Attachment::track(body1, p),
+            BushingEnd::AxleBox(b, p) => Attachment::axle_box(b, p),
+        };
+        let mut s = Self {
+            inner: GeneralBushing::new_unchecked(
+                name.into(),
+                Attachment::body(body1, point1),
+                end2,
+                frame,
+                BushingParameters::default(),
+            ),
             axial_axis: 2,
             k_axial,
             k_shear,
             c_axial,
             c_shear,
-            undeformed: Vector3::zeros(),
-            preload: Vector3::zeros(),
-        }
+        };
+        s.set_axes();
+        s
+    }
+
+    fn set_axes(&mut self) {
+        let p = &mut self.inner.params;
+        p.stiffness = Vector3::repeat(self.k_shear);
+        p.damping = Vector3::repeat(self.c_shear);
+        p.stiffness[self.axial_axis] = self.k_axial;
+        p.damping[self.axial_axis] = self.c_axial;
+        self.inner.refresh();
     }
 
     /// Sets the axial axis (0 = X, 1 = Y, 2 = Z of the frame).
     pub fn with_axial_axis(mut self, axis: usize) -> Self {
         self.axial_axis = axis.min(2);
+        self.set_axes();
+        self
+    }
+
+    /// Sets the first end to a point of body 1's non-rotating axle box
+    /// (for a wheelset as body 1).
+    pub fn with_axle_box_end1(mut self) -> Self {
+        let e = self.inner.end1;
+        self.inner.end1 = Attachment::axle_box(e.anchor.handle(), e.point);
         self
     }
 
     /// Sets the undeformed relative displacement (frame components, m).
     pub fn with_undeformed(mut self, d: Vector3<f64>) -> Self {
-        self.undeformed = d;
+        self.inner.params.free_offset = d;
         self
     }
 
     /// Sets a constant preload force on body 1 (frame components, N).
     pub fn with_preload(mut self, f: Vector3<f64>) -> Self {
-        self.preload = f;
+        self.inner.params.preload = f;
         self
     }
 
-    /// Force on body 1 in frame components (N), with the frame rotation and the
-    /// global points, for the state in `ctx`.
-    fn evaluate(
-        &self,
-        ctx: &ForceContext,
-    ) -> (Vector3<f64>, Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-        let k1 = ctx.kinematics(self.body1);
-        let arm1 = k1.rotation * self.point1;
-        let p1 = k1.position + arm1;
-        let v1 = k1.velocity + k1.omega.cross(&arm1);
-        let (p2, v2) = match self.end2 {
-            BushingEnd::Body(b2, pt) => {
-                let k2 = ctx.kinematics(b2);
-                (k2.point_position(&pt), k2.point_velocity(&pt))
-            }
-            BushingEnd::Track(pt) => {
-                let sd = ctx.body_qdot(self.body1)[0];
-                (
-                    k1.track_point_position(&pt),
-                    k1.track_point_velocity(&pt, sd),
-                )
-            }
-        };
-        let r = self.frame.rotation(ctx);
-        let d = r.transpose() * (p2 - p1) - self.undeformed;
-        let v = r.transpose() * (v2 - v1);
-        let mut kk = Vector3::repeat(self.k_shear);
-        let mut cc = Vector3::repeat(self.c_shear);
-        kk[self.axial_axis] = self.k_axial;
-        cc[self.axial_axis] = self.c_axial;
-        let f = kk.component_mul(&d) + cc.component_mul(&v) + self.preload;
-        (f, r, p1, p2)
+    /// The general bushing this one is.
+    pub fn general(&self) -> &GeneralBushing {
+        &self.inner
+    }
+
+    /// Converts into the general bushing.
+    pub fn into_general(self) -> GeneralBushing {
+        self.inner
     }
 }
 
 impl ForceElement for Bushing {
     fn name(&self) -> &str {
-        &self.name
+        self.inner.name()
     }
     fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
+        self.inner.bodies()
     }
     fn add_forces_in_place(
         &mut self,
         ctx: &ForceContext,
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
-        let (f_loc, r, p1, p2) = self.evaluate(ctx);
-        let f = r * f_loc;
-        let k1 = ctx.kinematics(self.body1);
-        out.add_force_at_offset(self.body1, &(p1 - k1.position), &f);
-        if let BushingEnd::Body(b2, _) = self.end2 {
-            let k2 = ctx.kinematics(b2);
-            out.add_force_at_offset(b2, &(p2 - k2.position), &(-f));
-        }
-        Ok(())
+        self.inner.add_forces_in_place(ctx, out)
     }
     fn output_names(&self) -> Vec<OutputName> {
-        vec![
-            OutputName::new("fx", "N"),
-            OutputName::new("fy", "N"),
-            OutputName::new("fz", "N"),
-        ]
+        self.inner.output_names()
     }
     /// Force on body 1 in the bushing frame, N.
     fn outputs_in_place(&self, ctx: &ForceContext, out: &mut [f64]) {
-        let (f, ..) = self.evaluate(ctx);
-        out[..3].copy_from_slice(f.as_slice());
+        self.inner.outputs_in_place(ctx, out)
+    }
+    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+        self.inner.potential_energy(ctx)
     }
 }

@@ -8,9 +8,11 @@
 //! 2. [`RigidBody`]s live in trajectory coordinates `[s, y, z, roll, pitch,
 //!    yaw]` relative to the track frame at their own `s`
 //!    ([`body`] states the rotation sequence and the exact kinematics).
-//! 3. [`ForceElement`]s ([`Gravity`], [`PointForce`], [`Bushing`], creep and
-//!    elastic contact in other crates) add forces and torques; they couple
-//!    bodies only through forces.
+//! 3. [`ForceElement`]s ([`Gravity`], [`PointForce`], the [`suspension`]
+//!    elements, creep and elastic contact in other crates) add forces and
+//!    torques; they couple bodies only through forces, and may own
+//!    first-order internal states (a series spring-damper's damper
+//!    deflection) that the system integrates with the body states.
 //! 4. [`Constraint`]s (the driving constraint [`PrescribedCoordinate`], KEC
 //!    contact in `contact-kec`) state their dependent coordinates and may own
 //!    inertia-free extra coordinates; bodies linked by constraints form
@@ -47,6 +49,7 @@ pub mod error;
 pub mod force;
 pub mod linalg;
 pub mod sim;
+pub mod suspension;
 pub mod system;
 pub mod test_models;
 
@@ -63,5 +66,9 @@ pub use force::{
 pub use sim::{
     SimulationFailure, SimulationOptions, SimulationResult, SolverChoice, TimeSeries,
     run_integrator, simulate, simulate_with_progress,
+};
+pub use suspension::{
+    Anchor, AntiRollBar, Attachment, BumpStop, BumpStopSides, BushingParameters, ForceTable,
+    FrameTerms, GeneralBushing, SeriesSpringDamper, TractionLink,
 };
 pub use system::{EngineStats, Formulation, System, SystemBuilder, SystemOptions};

@@ -346,6 +346,13 @@ pub struct System {
     counting: bool,
     last_error: Option<EngineError>,
     x0: Vec<f64>,
+    /// Offsets of each force element's internal states in `z` (one more than elements).
+    state_offsets: Vec<usize>,
+    /// Internal states of the force elements at the last evaluation.
+    z: Vec<f64>,
+    /// Whether evaluations set the internal states to their rest values
+    /// (initialisation and static equilibrium) instead of reading them.
+    relax_states: bool,
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> EngineError {
@@ -646,8 +653,16 @@ impl System {
             let ne = c.num_extras();
             c.initial_extras(&mut q[extra_offset[ci]..extra_offset[ci] + ne]);
         }
-        let nx = 2 * state_coords.len();
+        let mut state_offsets = Vec::with_capacity(forces.len() + 1);
+        let mut nz = 0;
+        for f in &forces {
+            state_offsets.push(nz);
+            nz += f.num_states();
+        }
+        state_offsets.push(nz);
+        let nx = 2 * state_coords.len() + nz;
         let mut wrenches = BodyWrenches::new(nb);
+        wrenches.state_rates = vec![0.0; nz];
         wrenches.clear();
         let track_joints = track.frame_rate_joints();
         let output_counts = forces.iter().map(|f| f.output_names().len()).collect();
@@ -689,6 +704,9 @@ impl System {
             counting: true,
             last_error: None,
             x0: vec![0.0; nx],
+            state_offsets,
+            z: vec![0.0; nz],
+            relax_states: false,
         })
     }
 
@@ -757,6 +775,50 @@ impl System {
     /// Body forces (global force at the centre of mass and global torque) of the last evaluation.
     pub fn body_wrench(&self, b: BodyHandle) -> (Vector3<f64>, Vector3<f64>) {
         (self.wrenches.force[b.0], self.wrenches.torque[b.0])
+    }
+    /// Generalised force of the applied forces on a body (force elements
+    /// only: no inertia or convective terms) at the last evaluation,
+    /// `J_v^T F + J_w^T A^T T` plus direct generalised forces, in the order
+    /// `[s, y, z, roll, pitch, yaw]` (N, N m).
+    pub fn applied_generalized_force(&self, b: BodyHandle) -> Vector6<f64> {
+        let k = &self.kin[b.0];
+        let f = self.wrenches.force[b.0];
+        let t = k.rotation.transpose() * self.wrenches.torque[b.0];
+        let mut q = k.jv.transpose() * f + k.jw.transpose() * t;
+        for (qi, g) in q.iter_mut().zip(&self.wrenches.generalized[b.0]) {
+            *qi += g;
+        }
+        q
+    }
+    /// Sum of the force elements' stored energies at the last evaluation, J
+    /// ([`ForceElement::potential_energy`]).
+    pub fn potential_energy(&self) -> f64 {
+        let mut ctx = self.force_context(self.last_t);
+        let mut e = 0.0;
+        for (i, f) in self.forces.iter().enumerate() {
+            ctx.states = &self.z[self.state_offsets[i]..self.state_offsets[i + 1]];
+            e += f.potential_energy(&ctx);
+        }
+        e
+    }
+    /// Number of internal states of the force elements (after the body
+    /// states in the integrator's state vector).
+    pub fn num_internal_states(&self) -> usize {
+        self.z.len()
+    }
+    /// Internal states of the force elements at the last evaluation.
+    pub fn internal_states(&self) -> &[f64] {
+        &self.z
+    }
+    /// Names and units of the internal states (`element.state`).
+    pub fn internal_state_names(&self) -> Vec<OutputName> {
+        let mut v = Vec::new();
+        for f in &self.forces {
+            for o in f.state_names() {
+                v.push(OutputName::new(format!("{}.{}", f.name(), o.name), o.unit));
+            }
+        }
+        v
     }
     /// Counters.
     pub fn stats(&self) -> &EngineStats {
@@ -832,8 +894,18 @@ impl System {
     /// Writes every element's outputs for the last evaluated state (length of
     /// [`Self::output_names`]).
     pub fn outputs_in_place(&self, out: &mut [f64]) {
-        let ctx = ForceContext {
-            t: self.last_t,
+        let mut ctx = self.force_context(self.last_t);
+        let mut k = 0;
+        for (i, (f, &n)) in self.forces.iter().zip(&self.output_counts).enumerate() {
+            ctx.states = &self.z[self.state_offsets[i]..self.state_offsets[i + 1]];
+            f.outputs_in_place(&ctx, &mut out[k..k + n]);
+            k += n;
+        }
+    }
+
+    fn force_context(&self, t: f64) -> ForceContext<'_> {
+        ForceContext {
+            t,
             q: &self.q,
             qdot: &self.qd,
             bodies: &self.bodies,
@@ -842,21 +914,19 @@ impl System {
             reactions: &self.lambda_accepted,
             reaction_offsets: &self.reaction_offsets,
             extra_offsets: &self.extra_bounds,
-        };
-        let mut k = 0;
-        for (f, &n) in self.forces.iter().zip(&self.output_counts) {
-            f.outputs_in_place(&ctx, &mut out[k..k + n]);
-            k += n;
+            states: &[],
         }
     }
 
-    /// Builds the state vector `[q_state, qdot_state]` from the current full coordinates.
+    /// Builds the state vector `[q_state, qdot_state, z]` from the current
+    /// full coordinates and internal states.
     pub fn state_from_coordinates_in_place(&self, x: &mut [f64]) {
         let ns = self.state_coords.len();
         for (k, &g) in self.state_coords.iter().enumerate() {
             x[k] = self.q[g];
             x[ns + k] = self.qd[g];
         }
+        x[2 * ns..].copy_from_slice(&self.z);
     }
 
     /// Sets a body's coordinates and velocities (e.g. before [`Self::initial_state`]).
@@ -870,14 +940,19 @@ impl System {
     /// evaluates accelerations and multipliers, stores them as the accepted
     /// step, and returns the integrator's initial state.
     pub fn initial_state(&mut self, t0: f64) -> Result<Vec<f64>, EngineError> {
-        let mut x = vec![0.0; 2 * self.state_coords.len()];
+        let mut x = vec![0.0; self.dim()];
         for k in 0..self.clusters.len() {
             self.solve_positions(k, t0, self.options.init_max_iter)?;
             self.solve_velocities(k, t0);
         }
         self.state_from_coordinates_in_place(&mut x);
         let mut dx = vec![0.0; x.len()];
-        self.evaluate(t0, &x, &mut dx, false)?;
+        // Internal states start at rest for the initial configuration.
+        self.relax_states = true;
+        let r = self.evaluate(t0, &x, &mut dx, false);
+        self.relax_states = false;
+        r?;
+        x[2 * self.state_coords.len()..].copy_from_slice(&self.z);
         self.accept_current(t0);
         self.x0.copy_from_slice(&x);
         Ok(x)
@@ -915,15 +990,19 @@ impl System {
                     })
             })
             .collect::<Result<_, _>>()?;
-        let mut x = vec![0.0; 2 * ns];
-        let mut dx = vec![0.0; 2 * ns];
+        let mut x = vec![0.0; self.dim()];
+        let mut dx = vec![0.0; self.dim()];
         for k in 0..self.clusters.len() {
             self.solve_positions(k, t, self.options.init_max_iter)?;
             self.solve_velocities(k, t);
         }
         self.state_from_coordinates_in_place(&mut x);
+        // Internal states at rest for each trial configuration.
         let mut acc = |sys: &mut Self, x: &[f64], out: &mut Vec<f64>| -> Result<(), EngineError> {
-            sys.evaluate(t, x, &mut dx, false)?;
+            sys.relax_states = true;
+            let r = sys.evaluate(t, x, &mut dx, false);
+            sys.relax_states = false;
+            r?;
             out.clear();
             out.extend(pos.iter().map(|&p| dx[ns + p]));
             Ok(())
@@ -1214,6 +1293,9 @@ impl System {
                     }
                 }
             }
+            for (qi, g) in qf.iter_mut().zip(&self.wrenches.generalized[b]) {
+                *qi += g;
+            }
             if !mm.iter().all(|v| v.is_finite()) {
                 return Err(EngineError::NonFiniteMass {
                     time: t,
@@ -1479,10 +1561,16 @@ impl System {
                 reactions: &self.lambda_accepted,
                 reaction_offsets: &self.reaction_offsets,
                 extra_offsets: &self.extra_bounds,
+                states: &[],
             };
-            for f in self.forces.iter_mut() {
-                f.add_forces_in_place(&ctx, &mut self.wrenches)?;
+            for (i, f) in self.forces.iter_mut().enumerate() {
+                if self.state_offsets[i] == self.state_offsets[i + 1] {
+                    f.add_forces_in_place(&ctx, &mut self.wrenches)?;
+                }
             }
+        }
+        if !self.z.is_empty() {
+            self.evaluate_stateful_elements(t, &x[2 * ns..])?;
         }
         self.body_dynamics(t)?;
         for k in 0..self.clusters.len() {
@@ -1495,7 +1583,54 @@ impl System {
             dxdt[k] = self.qd[g];
             dxdt[ns + k] = self.qdd[g];
         }
+        dxdt[2 * ns..].copy_from_slice(&self.wrenches.state_rates);
         self.last_t = t;
+        Ok(())
+    }
+
+    /// Evaluates the force elements that own internal states (after the
+    /// others, in [`Self::evaluate`]): reads their states from `z` (or sets
+    /// them to rest when initialising) and collects their rates.
+    fn evaluate_stateful_elements(&mut self, t: f64, z: &[f64]) -> Result<(), EngineError> {
+        if self.relax_states {
+            let mut zz = std::mem::take(&mut self.z);
+            {
+                let ctx = self.force_context(t);
+                for (i, f) in self.forces.iter().enumerate() {
+                    let r = self.state_offsets[i]..self.state_offsets[i + 1];
+                    if !r.is_empty() {
+                        f.initial_states_in_place(&ctx, &mut zz[r]);
+                    }
+                }
+            }
+            self.z = zz;
+        } else {
+            self.z.copy_from_slice(z);
+        }
+        let ctx = ForceContext {
+            t,
+            q: &self.q,
+            qdot: &self.qd,
+            bodies: &self.bodies,
+            kin: &self.kin,
+            track: &self.track,
+            reactions: &self.lambda_accepted,
+            reaction_offsets: &self.reaction_offsets,
+            extra_offsets: &self.extra_bounds,
+            states: &[],
+        };
+        for (i, f) in self.forces.iter_mut().enumerate() {
+            let r = self.state_offsets[i]..self.state_offsets[i + 1];
+            if r.is_empty() {
+                continue;
+            }
+            let c = ForceContext {
+                states: &self.z[r.clone()],
+                ..ctx
+            };
+            self.wrenches.state_range = r;
+            f.add_forces_in_place(&c, &mut self.wrenches)?;
+        }
         Ok(())
     }
 
@@ -1594,7 +1729,7 @@ impl System {
 
 impl OdeProblem for System {
     fn dim(&self) -> usize {
-        2 * self.state_coords.len()
+        2 * self.state_coords.len() + self.z.len()
     }
 
     fn rhs_in_place(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<(), RhsError> {
@@ -1641,7 +1776,24 @@ impl OdeProblem for System {
         for (k, &g) in self.state_coords.iter().enumerate() {
             rows_of_cluster[coord_cluster[g]].push(ns + k);
         }
-        let mut col_rows = Vec::with_capacity(2 * ns);
+        // Internal states: element e's rates depend on the states of the
+        // clusters of its bodies and on its own states; those clusters'
+        // accelerations depend on its states.
+        let nz = self.z.len();
+        let mut elem_clusters: Vec<Vec<usize>> = Vec::new();
+        let mut elem_rows: Vec<std::ops::Range<usize>> = Vec::new();
+        for (i, f) in self.forces.iter().enumerate() {
+            let r = self.state_offsets[i]..self.state_offsets[i + 1];
+            if r.is_empty() {
+                continue;
+            }
+            let mut cs: Vec<usize> = f.bodies().iter().map(|b| body_cluster[b.0]).collect();
+            cs.sort_unstable();
+            cs.dedup();
+            elem_clusters.push(cs);
+            elem_rows.push(2 * ns + r.start..2 * ns + r.end);
+        }
+        let mut col_rows = Vec::with_capacity(2 * ns + nz);
         for half in 0..2 {
             for (k, &g) in self.state_coords.iter().enumerate() {
                 let cj = coord_cluster[g];
@@ -1654,13 +1806,31 @@ impl OdeProblem for System {
                         rows.extend_from_slice(r);
                     }
                 }
+                for (cs, zr) in elem_clusters.iter().zip(&elem_rows) {
+                    if cs.contains(&cj) {
+                        rows.extend(zr.clone());
+                    }
+                }
                 rows.sort_unstable();
                 rows.dedup();
                 col_rows.push(rows);
             }
         }
+        let mut z_cols: Vec<Vec<usize>> = vec![Vec::new(); nz];
+        for (cs, zr) in elem_clusters.iter().zip(&elem_rows) {
+            let mut rows: Vec<usize> = zr.clone().collect();
+            for &c in cs {
+                rows.extend_from_slice(&rows_of_cluster[c]);
+            }
+            rows.sort_unstable();
+            rows.dedup();
+            for j in zr.clone() {
+                z_cols[j - 2 * ns] = rows.clone();
+            }
+        }
+        col_rows.extend(z_cols);
         Some(SparsityPattern {
-            n: 2 * ns,
+            n: 2 * ns + nz,
             col_rows,
         })
     }
