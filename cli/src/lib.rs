@@ -2,6 +2,7 @@
 //!
 //! * [`scenario`]: scenario files (schema, validation that lists every problem).
 //! * [`model`]: scenario -> engine [`engine::System`] with the chosen contact model.
+//! * [`suspension`]: a scenario's suspension element -> the engine's force element.
 //! * [`cmd`]: the subcommands (`clt`, `kec-profile`, `run`, `check`), callable from code;
 //!   [`cmd::run::run_scenario`] runs a scenario and writes its outputs.
 //! * [`report`]: time-series CSV, `summary.json` and plots in engineering units.
@@ -19,3 +20,4 @@ pub mod paper;
 pub mod plot;
 pub mod report;
 pub mod scenario;
+pub mod suspension;

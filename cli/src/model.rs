@@ -13,8 +13,8 @@ use contact_kec::{
     KecWheelset, NewtonOptions, RailIrregularity, Side,
 };
 use engine::{
-    BodyHandle, Bushing, BushingEnd, ElementFrame, Gravity, PrescribedCoordinate, RigidBody,
-    SimulationOptions, SolverChoice, System, SystemBuilder,
+    BodyHandle, Gravity, PrescribedCoordinate, RigidBody, SimulationOptions, SolverChoice, System,
+    SystemBuilder,
 };
 use integrators::SolverOptions;
 use nalgebra::Vector3;
@@ -433,45 +433,20 @@ pub fn build(s: &Scenario) -> Result<Model> {
         );
         handles.push(h);
     }
-    let handle_of = |name: &str| -> Option<BodyHandle> {
-        s.bodies
-            .iter()
-            .position(|b| b.name == name)
-            .map(|i| handles[i])
-    };
     b.add_force(Gravity::new(
         handles.clone(),
         Vector3::new(0.0, 0.0, -s.gravity_m_s2),
     ));
     for sus in &s.suspensions {
-        let b1 = handle_of(&sus.body1)
-            .ok_or_else(|| anyhow!("suspension {}: no body {}", sus.name, sus.body1))?;
-        let p1 = Vector3::from(sus.point1_m);
-        let end2 = if sus.body2 == "track" {
-            BushingEnd::Track(Vector3::from(sus.point2_m))
-        } else {
-            let b2 = handle_of(&sus.body2)
-                .ok_or_else(|| anyhow!("suspension {}: no body {}", sus.name, sus.body2))?;
-            BushingEnd::Body(b2, Vector3::from(sus.point2_m))
+        let lookup = |n: &str| {
+            let i = s.bodies.iter().position(|b| b.name == n)?;
+            let wheelset = s.bodies[i].kind == BodyKind::Wheelset;
+            Some(crate::suspension::BodyRef {
+                handle: handles[i],
+                wheelset,
+            })
         };
-        if sus.axis != 'z' {
-            bail!(
-                "suspension {}: axis = \"{}\" is not supported yet (the bushing's axial direction is body1's z)",
-                sus.name,
-                sus.axis
-            );
-        }
-        b.add_force(Bushing::new(
-            sus.name.clone(),
-            b1,
-            p1,
-            end2,
-            ElementFrame::Body(b1),
-            sus.k_axial_n_per_m,
-            sus.k_shear_n_per_m,
-            sus.c_axial_n_s_per_m,
-            sus.c_shear_n_s_per_m,
-        ));
+        b.add_force_boxed(crate::suspension::engine_element_named(sus, &lookup)?);
     }
     // Driving constraints (no extra coordinates), then contact constraints.
     for (body, h) in s.bodies.iter().zip(&handles) {

@@ -461,6 +461,114 @@ impl<'d, 'i> Table<'d, 'i> {
         self.vec_or(key, [f64::NAN; N], range)
     }
 
+    /// An optional unit direction: `"x"`, `"y"`, `"z"` (optionally signed,
+    /// `"-y"`) or an array of 3 numbers whose norm is 1 within 1e-6 (not
+    /// normalised silently: a direction that is not a unit vector is
+    /// usually a typing error). `default` when absent.
+    pub fn direction_or(&self, key: &'static str, default: [f64; 3]) -> [f64; 3] {
+        let Some(v) = self.lookup(key) else {
+            return default;
+        };
+        match v.get_ref() {
+            DeValue::String(s) => {
+                let (sign, name) = match s.strip_prefix('-') {
+                    Some(r) => (-1.0, r),
+                    None => (1.0, s.strip_prefix('+').unwrap_or(s)),
+                };
+                match name {
+                    "x" => [sign, 0.0, 0.0],
+                    "y" => [0.0, sign, 0.0],
+                    "z" => [0.0, 0.0, sign],
+                    _ => {
+                        self.doc.report(
+                            v.span(),
+                            &self.field(key),
+                            format!("found \"{s}\", expected \"x\", \"y\", \"z\" (optionally signed) or a unit vector [x, y, z]"),
+                        );
+                        default
+                    }
+                }
+            }
+            DeValue::Array(_) => {
+                let d = self.vec_or(key, [f64::NAN; 3], Range::Any);
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                if d.iter().all(|x| x.is_finite()) && (n - 1.0).abs() > 1e-6 {
+                    self.doc.report(
+                        v.span(),
+                        &self.field(key),
+                        format!(
+                            "{d:?} is not a unit direction (norm {n}); give a vector of length 1"
+                        ),
+                    );
+                }
+                d
+            }
+            other => {
+                self.doc.report(
+                    v.span(),
+                    &self.field(key),
+                    format!(
+                        "found {}, expected \"x\", \"y\", \"z\" or a unit vector [x, y, z]",
+                        describe(other)
+                    ),
+                );
+                default
+            }
+        }
+    }
+
+    /// A required array of `[a, b]` number pairs (a table), each number
+    /// checked against `range`.
+    pub fn pairs_req(&self, key: &'static str, what: &str, range: Range) -> Vec<[f64; 2]> {
+        let Some(v) = self.lookup(key) else {
+            self.doc.report(
+                self.span.clone(),
+                &self.field(key),
+                format!("missing; expected {what}"),
+            );
+            return Vec::new();
+        };
+        let DeValue::Array(items) = v.get_ref() else {
+            self.doc.report(
+                v.span(),
+                &self.field(key),
+                format!("found {}, expected {what}", describe(v.get_ref())),
+            );
+            return Vec::new();
+        };
+        let mut out = Vec::with_capacity(items.len());
+        for (i, item) in items.iter().enumerate() {
+            let field = format!("{}[{}]", self.field(key), i + 1);
+            let DeValue::Array(pair) = item.get_ref() else {
+                self.doc.report(
+                    item.span(),
+                    &field,
+                    format!("found {}, expected a pair [a, b]", describe(item.get_ref())),
+                );
+                continue;
+            };
+            if pair.len() != 2 {
+                self.doc.report(
+                    item.span(),
+                    &field,
+                    format!("found {} values, expected a pair [a, b]", pair.len()),
+                );
+                continue;
+            }
+            let mut p = [f64::NAN; 2];
+            for (o, x) in p.iter_mut().zip(pair.iter()) {
+                if let Some(n) = self.number(key, x) {
+                    if let Err(m) = range.check(n) {
+                        self.doc.report(x.span(), &field, m);
+                    }
+                    *o = n;
+                }
+            }
+            out.push(p);
+        }
+        out
+    }
+
     /// An optional sub-table.
     pub fn table_opt(&self, key: &'static str) -> Option<Table<'d, 'i>> {
         let v = self.lookup(key)?;

@@ -185,29 +185,91 @@ pub struct BodySpec {
     pub yaw_mrad: f64,
 }
 
-/// One suspension element (a bushing between points of two bodies, or a body and the track).
+/// One suspension element between `body1` and `body2` (a body, or `track`
+/// for the track frame at body1's arc length). On a wheelset, points and
+/// axes are in its non-rotating axle-box frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuspensionSpec {
     /// Name (used in outputs).
     pub name: String,
     /// First body.
     pub body1: String,
-    /// Attachment point in body1's frame, m.
+    /// Attachment point in body1's frame, m (unused by an anti-roll bar).
     pub point1_m: [f64; 3],
     /// Second body, or `track` for the track frame at body1's arc length.
     pub body2: String,
-    /// Attachment point in body2's frame, m.
+    /// Attachment point in body2's frame (or the track frame), m.
     pub point2_m: [f64; 3],
-    /// Axial direction in body1's frame: `x`, `y` or `z`.
-    pub axis: char,
-    /// Axial stiffness, N/m.
-    pub k_axial_n_per_m: f64,
-    /// Shear stiffness (both directions normal to the axis), N/m.
-    pub k_shear_n_per_m: f64,
-    /// Axial damping, N s/m.
-    pub c_axial_n_s_per_m: f64,
-    /// Shear damping, N s/m.
-    pub c_shear_n_s_per_m: f64,
+    /// The element and its parameters.
+    pub element: ElementSpec,
+}
+
+/// Element axes in body1's frame: columns x, y, z (orthonormal, right-handed).
+pub type AxesSpec = [[f64; 3]; 3];
+
+/// The kind of a suspension element and its parameters (file units).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ElementSpec {
+    /// Six-component linear bushing.
+    Bushing(BushingSpec),
+    /// Spring in series with a damper along the line between the points (Maxwell element).
+    SeriesSpringDamper {
+        /// Series stiffness, N/m (> 0).
+        k_n_per_m: f64,
+        /// Damping, N s/m (> 0).
+        c_n_s_per_m: f64,
+    },
+    /// Clearance and nonlinear stop along one axis.
+    BumpStop {
+        /// Unit direction in body1's frame.
+        axis: [f64; 3],
+        /// Points (deflection mm, force kN): free to the first, monotone.
+        table_mm_kn: Vec<[f64; 2]>,
+        /// `both`, `positive` or `negative`.
+        sides: String,
+    },
+    /// Torsion spring-damper about the element x axis between two frames.
+    AntiRollBar {
+        /// Torsional stiffness, N m/rad.
+        k_n_m_per_rad: f64,
+        /// Torsional damping, N m s/rad.
+        c_n_m_s_per_rad: f64,
+        /// Element axes (x is the torsion axis).
+        axes: AxesSpec,
+    },
+    /// Rod with ball joints: axial spring-damper between the points.
+    TractionLink {
+        /// Axial stiffness, N/m.
+        k_n_per_m: f64,
+        /// Axial damping, N s/m.
+        c_n_s_per_m: f64,
+        /// Free length, m (from `free_length_mm`, or the design distance of the points).
+        free_length_m: f64,
+    },
+}
+
+/// A six-component bushing in element axes (x, y, z; roll, pitch, yaw).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BushingSpec {
+    /// Stiffness along x, y, z, N/m.
+    pub k_n_per_m: [f64; 3],
+    /// Damping along x, y, z, N s/m.
+    pub c_n_s_per_m: [f64; 3],
+    /// Rotational stiffness about x, y, z, N m/rad.
+    pub k_rot_n_m_per_rad: [f64; 3],
+    /// Rotational damping about x, y, z, N m s/rad.
+    pub c_rot_n_m_s_per_rad: [f64; 3],
+    /// Element axes in body1's frame.
+    pub axes: AxesSpec,
+    /// Force on body1 at zero deflection (element axes), kN: the static load
+    /// at the design position.
+    pub preload_kn: [f64; 3],
+    /// Relative displacement of point2 from point1 at which the spring force
+    /// is zero (element axes), mm: the free position.
+    pub free_offset_mm: [f64; 3],
+    /// `paper` (the original bushing law) or `consistent` (frame-rotation
+    /// terms included: exactly conservative and moment-balanced).
+    pub formulation: String,
 }
 
 /// Prescribed motion.
@@ -672,6 +734,59 @@ fn read_bodies(root: &Table<'_, '_>, wr: &WheelRailSpec) -> Vec<BodySpec> {
     out
 }
 
+/// Element axes from `x_axis`/`z_axis` (unit, orthogonal; y = z x x) or
+/// `rotation_deg = [roll, pitch, yaw]` (`Rz(yaw) Rx(roll) Ry(pitch)`, like a
+/// body's angles); identity when none is given.
+fn read_axes(t: &Table<'_, '_>) -> AxesSpec {
+    let has_vectors = t.has("x_axis") || t.has("z_axis");
+    if let Some(r) = t
+        .has("rotation_deg")
+        .then(|| t.vec_or("rotation_deg", [0.0; 3], Range::Within(-360.0, 360.0)))
+    {
+        if has_vectors {
+            t.report(
+                "rotation_deg",
+                "give either rotation_deg or x_axis/z_axis, not both",
+            );
+        }
+        let m = engine::body::relative_rotation(
+            r[0].to_radians(),
+            r[1].to_radians(),
+            r[2].to_radians(),
+        );
+        return std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]));
+    }
+    let x = t.direction_or("x_axis", [1.0, 0.0, 0.0]);
+    let z = t.direction_or("z_axis", [0.0, 0.0, 1.0]);
+    let dot = x[0] * z[0] + x[1] * z[1] + x[2] * z[2];
+    if dot.abs() > 1e-6 {
+        t.report(
+            if t.has("z_axis") { "z_axis" } else { "x_axis" },
+            format!("x_axis {x:?} and z_axis {z:?} are not orthogonal (dot product {dot})"),
+        );
+    }
+    let y = [
+        z[1] * x[2] - z[2] * x[1],
+        z[2] * x[0] - z[0] * x[2],
+        z[0] * x[1] - z[1] * x[0],
+    ];
+    [x, y, z]
+}
+
+/// Design position of a point (vehicle frame on straight track, m): the
+/// body's `(x_m, 0, height_m)` plus the point, or for the track the point
+/// at body1's `x_m`.
+fn design_point(bodies: &[BodySpec], body: &str, body1: &str, p: [f64; 3]) -> Option<[f64; 3]> {
+    let pos = |name: &str| bodies.iter().find(|b| b.name == name);
+    if body == "track" {
+        let b1 = pos(body1)?;
+        Some([b1.x_m + p[0], p[1], p[2]])
+    } else {
+        let b = pos(body)?;
+        Some([b.x_m + p[0], p[1], b.height_m + p[2]])
+    }
+}
+
 fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<SuspensionSpec> {
     let mut out = Vec::new();
     let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
@@ -686,7 +801,17 @@ fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<Suspension
             }
             n
         };
-        let _ = t.choice_or("type", "bushing", &["bushing"]);
+        let kind = t.choice_or(
+            "type",
+            "bushing",
+            &[
+                "bushing",
+                "series_spring_damper",
+                "bump_stop",
+                "anti_roll_bar",
+                "traction_link",
+            ],
+        );
         let body1 = check_body("body1");
         let body2 = check_body("body2");
         if body1 == "track" {
@@ -695,36 +820,178 @@ fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<Suspension
         if !body1.is_empty() && body1 == body2 {
             t.report("body2", "body2 is the same as body1");
         }
-        let axis = t
-            .choice_or("axis", "z", &["x", "y", "z"])
-            .chars()
-            .next()
-            .unwrap_or('z');
+        let name = t
+            .str_opt("name")
+            .unwrap_or_else(|| format!("suspension{}", out.len() + 1));
+        let (point1_m, point2_m) = if kind == "anti_roll_bar" {
+            ([0.0; 3], [0.0; 3])
+        } else {
+            (
+                t.vec_req("point1_m", "[x, y, z] in body1's frame in m", Range::Any),
+                t.vec_req("point2_m", "[x, y, z] in body2's frame in m", Range::Any),
+            )
+        };
+        let nn = Range::NonNegative;
+        let rod_length = || {
+            let a = design_point(bodies, &body1, &body1, point1_m)?;
+            let b = design_point(bodies, &body2, &body1, point2_m)?;
+            let d: f64 = (0..3).map(|i| (b[i] - a[i]).powi(2)).sum::<f64>().sqrt();
+            d.is_finite().then_some(d)
+        };
+        let element = match kind.as_str() {
+            "series_spring_damper" | "traction_link" => {
+                let positive = kind == "series_spring_damper";
+                let r = if positive { Range::Positive } else { nn };
+                let k = t.f64_req("k_n_per_m", "the axial stiffness in N/m", r);
+                let c = if positive {
+                    t.f64_req("c_n_s_per_m", "the damping in N s/m", r)
+                } else {
+                    t.f64_or("c_n_s_per_m", 0.0, r)
+                };
+                let length = rod_length();
+                if let Some(l) = length
+                    && l < 1e-3
+                {
+                    t.report(
+                        "point2_m",
+                        format!(
+                            "the two points are {:.3} mm apart in the design position; a rod needs a length (its line of action)",
+                            l * 1e3
+                        ),
+                    );
+                }
+                if positive {
+                    ElementSpec::SeriesSpringDamper {
+                        k_n_per_m: k,
+                        c_n_s_per_m: c,
+                    }
+                } else {
+                    let free = t.f64_opt("free_length_mm", Range::Positive);
+                    ElementSpec::TractionLink {
+                        k_n_per_m: k,
+                        c_n_s_per_m: c,
+                        free_length_m: free.map_or(length.unwrap_or(f64::NAN), |f| f * 1e-3),
+                    }
+                }
+            }
+            "bump_stop" => {
+                let axis = t.direction_or("axis", [f64::NAN; 3]);
+                if !t.has("axis") {
+                    t.report("axis", "missing; expected the stop's direction in body1's frame (\"y\" or a unit vector)");
+                }
+                let table_mm_kn = t.pairs_req(
+                    "table_mm_kn",
+                    "the force table [[deflection_mm, force_kn], ...]",
+                    Range::Any,
+                );
+                if table_mm_kn.iter().all(|p| p.iter().all(|v| v.is_finite()))
+                    && t.has("table_mm_kn")
+                {
+                    let pts: Vec<(f64, f64)> = table_mm_kn
+                        .iter()
+                        .map(|p| (p[0] * 1e-3, p[1] * 1e3))
+                        .collect();
+                    if let Err(m) = engine::ForceTable::new(&pts) {
+                        t.report(
+                            "table_mm_kn",
+                            format!("{m} (deflections in mm, forces in kN)"),
+                        );
+                    }
+                }
+                ElementSpec::BumpStop {
+                    axis,
+                    table_mm_kn,
+                    sides: t.choice_or("sides", "both", &["both", "positive", "negative"]),
+                }
+            }
+            "anti_roll_bar" => ElementSpec::AntiRollBar {
+                k_n_m_per_rad: t.f64_req("k_n_m_per_rad", "the torsional stiffness in N m/rad", nn),
+                c_n_m_s_per_rad: t.f64_or("c_n_m_s_per_rad", 0.0, nn),
+                axes: read_axes(&t),
+            },
+            _ => read_bushing(&t),
+        };
         out.push(SuspensionSpec {
-            name: t
-                .str_opt("name")
-                .unwrap_or_else(|| format!("suspension{}", out.len() + 1)),
+            name,
             body1,
-            point1_m: t.vec_req("point1_m", "[x, y, z] in body1's frame in m", Range::Any),
+            point1_m,
             body2,
-            point2_m: t.vec_req("point2_m", "[x, y, z] in body2's frame in m", Range::Any),
-            axis,
-            k_axial_n_per_m: t.f64_req(
-                "k_axial_n_per_m",
-                "the axial stiffness in N/m",
-                Range::NonNegative,
-            ),
-            k_shear_n_per_m: t.f64_req(
-                "k_shear_n_per_m",
-                "the shear stiffness in N/m",
-                Range::NonNegative,
-            ),
-            c_axial_n_s_per_m: t.f64_or("c_axial_n_s_per_m", 0.0, Range::NonNegative),
-            c_shear_n_s_per_m: t.f64_or("c_shear_n_s_per_m", 0.0, Range::NonNegative),
+            point2_m,
+            element,
         });
         t.finish();
     }
     out
+}
+
+/// A bushing: per-axis values (`kx_n_per_m` ... `c_yaw_n_m_s_per_rad`,
+/// default 0) or the original axial/shear form (`axis`, `k_axial_n_per_m`,
+/// `k_shear_n_per_m`, `c_axial_n_s_per_m`, `c_shear_n_s_per_m`).
+fn read_bushing(t: &Table<'_, '_>) -> ElementSpec {
+    let nn = Range::NonNegative;
+    const PER_AXIS: [&str; 6] = [
+        "kx_n_per_m",
+        "ky_n_per_m",
+        "kz_n_per_m",
+        "cx_n_s_per_m",
+        "cy_n_s_per_m",
+        "cz_n_s_per_m",
+    ];
+    let per_axis = PER_AXIS.iter().any(|k| t.has(k));
+    let legacy = [
+        "axis",
+        "k_axial_n_per_m",
+        "k_shear_n_per_m",
+        "c_axial_n_s_per_m",
+        "c_shear_n_s_per_m",
+    ]
+    .iter()
+    .any(|k| t.has(k));
+    let (k, c) = if legacy {
+        if per_axis {
+            t.report(
+                "k_axial_n_per_m",
+                "give either the axial/shear values (axis, k_axial_n_per_m, ...) or the per-axis values (kx_n_per_m, ...), not both",
+            );
+        }
+        let axis = match t.choice_or("axis", "z", &["x", "y", "z"]).as_str() {
+            "x" => 0,
+            "y" => 1,
+            _ => 2,
+        };
+        let ka = t.f64_req("k_axial_n_per_m", "the axial stiffness in N/m", nn);
+        let ks = t.f64_req("k_shear_n_per_m", "the shear stiffness in N/m", nn);
+        let ca = t.f64_or("c_axial_n_s_per_m", 0.0, nn);
+        let cs = t.f64_or("c_shear_n_s_per_m", 0.0, nn);
+        let mut k = [ks; 3];
+        let mut c = [cs; 3];
+        k[axis] = ka;
+        c[axis] = ca;
+        (k, c)
+    } else {
+        let v: Vec<f64> = PER_AXIS.iter().map(|key| t.f64_or(key, 0.0, nn)).collect();
+        ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+    };
+    let k_rot = [
+        t.f64_or("k_roll_n_m_per_rad", 0.0, nn),
+        t.f64_or("k_pitch_n_m_per_rad", 0.0, nn),
+        t.f64_or("k_yaw_n_m_per_rad", 0.0, nn),
+    ];
+    let c_rot = [
+        t.f64_or("c_roll_n_m_s_per_rad", 0.0, nn),
+        t.f64_or("c_pitch_n_m_s_per_rad", 0.0, nn),
+        t.f64_or("c_yaw_n_m_s_per_rad", 0.0, nn),
+    ];
+    ElementSpec::Bushing(BushingSpec {
+        k_n_per_m: k,
+        c_n_s_per_m: c,
+        k_rot_n_m_per_rad: k_rot,
+        c_rot_n_m_s_per_rad: c_rot,
+        axes: read_axes(t),
+        preload_kn: t.vec_or("preload_kn", [0.0; 3], Range::Any),
+        free_offset_mm: t.vec_or("free_offset_mm", [0.0; 3], Range::Any),
+        formulation: t.choice_or("formulation", "paper", &["paper", "consistent"]),
+    })
 }
 
 #[cfg(test)]
