@@ -790,11 +790,12 @@ fn design_point(bodies: &[BodySpec], body: &str, body1: &str, p: [f64; 3]) -> Op
 fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<SuspensionSpec> {
     let mut out = Vec::new();
     let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+    let candidates: Vec<&str> = names.iter().copied().chain(["track"]).collect();
     for t in root.tables("suspension") {
         let check_body = |key: &'static str| {
             let n = t.str_req(key, "a body name or \"track\"");
             if !n.is_empty() && n != "track" && !names.contains(&n.as_str()) {
-                let hint = super::reader::nearest(&n, &names)
+                let hint = super::reader::nearest(&n, &candidates)
                     .map(|x| format!(" (did you mean \"{x}\"?)"))
                     .unwrap_or_default();
                 t.report(key, format!("no body named \"{n}\"{hint}"));
@@ -887,10 +888,8 @@ fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<Suspension
                 if table_mm_kn.iter().all(|p| p.iter().all(|v| v.is_finite()))
                     && t.has("table_mm_kn")
                 {
-                    let pts: Vec<(f64, f64)> = table_mm_kn
-                        .iter()
-                        .map(|p| (p[0] * 1e-3, p[1] * 1e3))
-                        .collect();
+                    // The checks do not depend on units: run them on the file's mm and kN.
+                    let pts: Vec<(f64, f64)> = table_mm_kn.iter().map(|p| (p[0], p[1])).collect();
                     if let Err(m) = engine::ForceTable::new(&pts) {
                         t.report(
                             "table_mm_kn",
@@ -1090,6 +1089,93 @@ speed_m_s = 10.0
                 .any(|x| x.message.contains("no body named \"frame\"")),
             "{d:#?}"
         );
+    }
+
+    /// Bad suspension data is reported with its field and line, all at once.
+    #[test]
+    fn bad_suspension_elements_name_field_and_line() {
+        let s = format!(
+            r#"{WHEELSET}
+[[suspension]]
+name = "neg"
+body1 = "wheelset"
+point1_m = [0, 1, 0]
+body2 = "track"
+point2_m = [0, 1, 0.46]
+kx_n_per_m = -1e6
+ky_n_per_m = nan
+[[suspension]]
+name = "stop"
+type = "bump_stop"
+body1 = "wheelset"
+point1_m = [0, 0, 0]
+body2 = "track"
+point2_m = [0, 0, 0.46]
+axis = [0, 1, 0.1]
+table_mm_kn = [[25, 0], [30, 0.6], [35, 0.5]]
+[[suspension]]
+name = "short"
+type = "bump_stop"
+body1 = "wheelset"
+point1_m = [0, 0, 0]
+body2 = "track"
+point2_m = [0, 0, 0.46]
+axis = "y"
+table_mm_kn = [[25, 0]]
+[[suspension]]
+name = "skew"
+body1 = "wheelset"
+point1_m = [0, 0, 0]
+body2 = "trak"
+point2_m = [0, 0, 0.46]
+x_axis = [1, 0, 0]
+z_axis = [0.6, 0, 0.8]
+kz_n_per_m = 1e6
+[[suspension]]
+name = "mixed"
+body1 = "wheelset"
+point1_m = [0, 0, 0]
+body2 = "track"
+point2_m = [0, 0, 0.46]
+axis = "x"
+k_axial_n_per_m = 1e6
+k_shear_n_per_m = 1e6
+kx_n_per_m = 1e6
+"#
+        );
+        let d = parse_scenario(Path::new("w.toml"), &s).expect_err("invalid");
+        let find = |field: &str, msg: &str| {
+            d.iter()
+                .find(|x| x.field == field && x.message.contains(msg))
+                .unwrap_or_else(|| panic!("no {field} / {msg} in {d:#?}"))
+                .line
+        };
+        let base = WHEELSET.lines().count();
+        assert_eq!(find("suspension[1].kx_n_per_m", ">= 0"), base + 8);
+        assert_eq!(find("suspension[1].ky_n_per_m", "finite"), base + 9);
+        assert_eq!(find("suspension[2].axis", "not a unit direction"), base + 17);
+        assert_eq!(find("suspension[2].table_mm_kn", "must not decrease"), base + 18);
+        find("suspension[3].table_mm_kn", "at least 2");
+        find("suspension[4].body2", "did you mean \"track\"");
+        find("suspension[4].z_axis", "not orthogonal");
+        find("suspension[5].k_axial_n_per_m", "not both");
+    }
+
+    /// The original axial/shear form keeps working, now for any axis.
+    #[test]
+    fn axial_shear_bushing_on_any_axis() {
+        let s = format!(
+            "{WHEELSET}\n[[suspension]]\nbody1 = \"wheelset\"\nbody2 = \"track\"\npoint1_m = [0,1,0]\npoint2_m = [0,1,0.46]\naxis = \"y\"\nk_axial_n_per_m = 8e6\nk_shear_n_per_m = 1e6\nc_axial_n_s_per_m = 3e3\n"
+        );
+        let sc = parse_scenario(Path::new("w.toml"), &s).expect("valid");
+        match &sc.suspensions[0].element {
+            ElementSpec::Bushing(b) => {
+                assert_eq!(b.k_n_per_m, [1e6, 8e6, 1e6]);
+                assert_eq!(b.c_n_s_per_m, [0.0, 3e3, 0.0]);
+                assert_eq!(b.formulation, "paper");
+            }
+            e => panic!("{e:?}"),
+        }
     }
 }
 
