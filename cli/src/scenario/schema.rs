@@ -1153,8 +1153,14 @@ kx_n_per_m = 1e6
         let base = WHEELSET.lines().count();
         assert_eq!(find("suspension[1].kx_n_per_m", ">= 0"), base + 8);
         assert_eq!(find("suspension[1].ky_n_per_m", "finite"), base + 9);
-        assert_eq!(find("suspension[2].axis", "not a unit direction"), base + 17);
-        assert_eq!(find("suspension[2].table_mm_kn", "must not decrease"), base + 18);
+        assert_eq!(
+            find("suspension[2].axis", "not a unit direction"),
+            base + 17
+        );
+        assert_eq!(
+            find("suspension[2].table_mm_kn", "must not decrease"),
+            base + 18
+        );
         find("suspension[3].table_mm_kn", "at least 2");
         find("suspension[4].body2", "did you mean \"track\"");
         find("suspension[4].z_axis", "not orthogonal");

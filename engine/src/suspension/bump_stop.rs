@@ -163,7 +163,7 @@ impl BumpStop {
     ) -> Result<Self, EngineError> {
         let name = name.into();
         let n = axis.norm();
-        if !((n - 1.0).abs() < 1e-6) {
+        if n.is_nan() || (n - 1.0).abs() >= 1e-6 {
             return Err(EngineError::InvalidModel {
                 field: format!("suspension element '{name}' axis"),
                 message: format!(

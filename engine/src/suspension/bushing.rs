@@ -468,8 +468,10 @@ mod tests {
         let mut p = BushingParameters::default();
         p.axes[(0, 0)] = 1.1;
         assert!(mk(p).unwrap_err().to_string().contains("orthonormal"));
-        let mut p = BushingParameters::default();
-        p.axes = -Matrix3::identity();
+        let p = BushingParameters {
+            axes: -Matrix3::identity(),
+            ..Default::default()
+        };
         assert!(mk(p).unwrap_err().to_string().contains("right-handed"));
         let e = GeneralBushing::new(
             "t",

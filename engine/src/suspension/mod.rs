@@ -212,6 +212,10 @@ impl Attachment {
     }
 }
 
+/// `(tension F, length L, unit vector e, arms of the two ends)` of a rod
+/// element at one evaluation.
+pub(crate) type Rod = (f64, f64, Vector3<f64>, [Vector3<f64>; 2]);
+
 /// Applies the force `f` (global, N) at a point with offset `arm` (global, m)
 /// from the centre of mass of the anchor's body.
 pub(crate) fn apply_force(

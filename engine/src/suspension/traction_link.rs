@@ -1,8 +1,6 @@
 //! The traction link: a rod with ball joints at both ends.
 
-use nalgebra::Vector3;
-
-use super::{Attachment, apply_force, coupled_bodies, non_negative};
+use super::{Attachment, Rod, apply_force, coupled_bodies, non_negative};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -59,15 +57,12 @@ impl TractionLink {
     }
 
     /// `(tension, length, unit, arms)`.
-    fn evaluate(
-        &self,
-        ctx: &ForceContext,
-    ) -> Result<(f64, f64, Vector3<f64>, [Vector3<f64>; 2]), EngineError> {
+    fn evaluate(&self, ctx: &ForceContext) -> Result<Rod, EngineError> {
         let s1 = self.end1.state(ctx);
         let s2 = self.end2.state(ctx);
         let delta = s2.position - s1.position;
         let l = delta.norm();
-        if !(l > 1e-9) {
+        if l.is_nan() || l <= 1e-9 {
             return Err(EngineError::ForceElement {
                 time: ctx.t(),
                 element: self.name.clone(),
@@ -129,6 +124,7 @@ impl ForceElement for TractionLink {
 mod tests {
     use super::super::testing::*;
     use super::*;
+    use nalgebra::Vector3;
 
     fn q() -> [f64; 12] {
         [
