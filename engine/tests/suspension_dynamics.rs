@@ -128,3 +128,95 @@ fn mass_on_a_maxwell_element_follows_the_analytic_response() {
         assert!(res.integrator_stats.steps > 10);
     }
 }
+
+/// The Jacobian sparsity includes the internal state: its column holds its
+/// own row and the acceleration rows of the bodies it couples, and its row
+/// appears in those bodies' columns, but not in an unrelated body's.
+#[test]
+fn sparsity_pattern_covers_internal_states() {
+    let track = TrackBuilder::new().tangent(100.0).build().unwrap();
+    let mut b = SystemBuilder::new(track);
+    let mk = |n: &str| RigidBody::new(n, 500.0, [50.0; 3]);
+    let a = b.add_body(mk("a"), [10.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0; 6]);
+    let c = b.add_body(mk("c"), [12.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0; 6]);
+    let _other = b.add_body(mk("other"), [20.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0; 6]);
+    b.add_force(
+        SeriesSpringDamper::new(
+            "damper",
+            Attachment::body(a, Vector3::zeros()),
+            Attachment::body(c, Vector3::zeros()),
+            K,
+            C,
+        )
+        .unwrap(),
+    );
+    let sys = b.build().unwrap();
+    let p = sys.sparsity().unwrap();
+    let ns = 18;
+    assert_eq!(p.n, 2 * ns + 1);
+    let z = 2 * ns;
+    let zcol = &p.col_rows[z];
+    assert!(zcol.contains(&z));
+    for i in 0..12 {
+        assert!(
+            zcol.contains(&(ns + i)),
+            "z column lacks acceleration row {i}"
+        );
+        assert!(p.col_rows[i].contains(&z) && p.col_rows[ns + i].contains(&z));
+    }
+    for i in 12..18 {
+        assert!(!zcol.contains(&(ns + i)) && !p.col_rows[i].contains(&z));
+    }
+}
+
+/// A suspension specified at its loaded design position: a car body on four
+/// bushings whose points coincide at the design height, with the static load
+/// as preload (or, equivalently, the free position as offset), stays at rest
+/// under gravity: zero accelerations at the start.
+#[test]
+fn preload_or_free_offset_hold_a_body_at_its_design_position() {
+    use engine::{BushingParameters, ElementFrame, GeneralBushing, Gravity};
+    let (m, k) = (32_000.0, 430e3);
+    let w = m * 9.81 / 4.0;
+    for by_preload in [true, false] {
+        let track = TrackBuilder::new().tangent(100.0).build().unwrap();
+        let mut b = SystemBuilder::new(track);
+        let body = b.add_body(
+            RigidBody::new("car", m, [56_800.0, 1.97e6, 1.97e6]),
+            [10.0, 0.0, 1.8, 0.0, 0.0, 0.0],
+            [0.0; 6],
+        );
+        b.add_force(Gravity::standard(vec![body]));
+        for (x, y) in [(9.5, 1.0), (9.5, -1.0), (-9.5, 1.0), (-9.5, -1.0)] {
+            let mut p = BushingParameters {
+                stiffness: Vector3::new(160e3, 160e3, k),
+                ..Default::default()
+            };
+            if by_preload {
+                p.preload = Vector3::new(0.0, 0.0, w);
+            } else {
+                // Free position: point 2 (track) w / k above point 1.
+                p.free_offset = Vector3::new(0.0, 0.0, -w / k);
+            }
+            b.add_force(
+                GeneralBushing::new(
+                    format!("secondary{x}{y}"),
+                    Attachment::body(body, Vector3::new(x, y, -0.9725)),
+                    Attachment::track(body, Vector3::new(x, y, 0.8275)),
+                    ElementFrame::Body(body),
+                    p,
+                )
+                .unwrap(),
+            );
+        }
+        let mut sys = b.build().unwrap();
+        let x0 = sys.initial_state(0.0).unwrap();
+        let mut dx = vec![0.0; sys.dim()];
+        sys.rhs_in_place(0.0, &x0, &mut dx).unwrap();
+        let worst = dx[6..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(
+            worst < 1e-10,
+            "by_preload {by_preload}: accelerations {dx:?}"
+        );
+    }
+}
