@@ -27,6 +27,15 @@ pub enum VehicleError {
         /// What is wrong with it.
         message: String,
     },
+    /// A suspension (or other) element of a scenario could not be built.
+    #[error("suspension \"{name}\": {source}")]
+    Element {
+        /// Element name.
+        name: String,
+        /// Why.
+        #[source]
+        source: Box<VehicleError>,
+    },
     /// A profile could not be read.
     #[error("{what}: {source}")]
     Profile {

@@ -5,8 +5,6 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use engine::{Bushing, BushingEnd, ElementFrame};
-use nalgebra::Vector3;
 use wheel_rail::creep::PolachParameters;
 use wheel_rail::hertz::ElasticMaterial;
 use wheel_rail::io::{LengthUnit, ProfileFileOptions, VerticalConvention, load_profile};
@@ -229,39 +227,14 @@ pub fn vehicle_with(s: &Scenario, wr: Arc<WheelRail>) -> Result<VehicleBuilder, 
         });
     }
     for sus in &s.suspensions {
-        let field = |f: &str| format!("suspension \"{}\": {f}", sus.name);
-        let b1 = b.body(&sus.body1).ok_or_else(|| VehicleError::Name {
-            context: field("body1"),
-            message: format!("no body \"{}\"", sus.body1),
-        })?;
-        let end2 = if sus.body2 == "track" {
-            BushingEnd::Track(Vector3::from(sus.point2_m))
-        } else {
-            let b2 = b.body(&sus.body2).ok_or_else(|| VehicleError::Name {
-                context: field("body2"),
-                message: format!("no body \"{}\"", sus.body2),
-            })?;
-            BushingEnd::Body(b2, Vector3::from(sus.point2_m))
+        let lookup = |n: &str| {
+            let i = s.bodies.iter().position(|b| b.name == n)?;
+            Some(super::suspension::BodyRef {
+                handle: handles[i],
+                wheelset: s.bodies[i].kind == BodyKind::Wheelset,
+            })
         };
-        let axis = match sus.axis {
-            'x' => 0,
-            'y' => 1,
-            _ => 2,
-        };
-        b.add_force(
-            Bushing::new(
-                sus.name.clone(),
-                b1,
-                Vector3::from(sus.point1_m),
-                end2,
-                ElementFrame::Body(b1),
-                sus.k_axial_n_per_m,
-                sus.k_shear_n_per_m,
-                sus.c_axial_n_s_per_m,
-                sus.c_shear_n_s_per_m,
-            )
-            .with_axial_axis(axis),
-        );
+        b.add_force_boxed(super::suspension::engine_element_named(sus, &lookup)?);
     }
     Ok(b)
 }

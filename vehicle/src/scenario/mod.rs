@@ -5,6 +5,7 @@
 pub mod build;
 pub mod reader;
 pub mod schema;
+pub mod suspension;
 
 pub use build::{vehicle, vehicle_with};
 pub use reader::{Diagnostic, Override};
