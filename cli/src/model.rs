@@ -226,6 +226,9 @@ pub fn kec_wheelset(pair: &WheelRailPair, c: &ContactSpec) -> Result<KecWheelset
     let mut o = EquivalentProfileOptions::default();
     o.regularization.forbidden_length = c.kec_forbidden_transition_mm * 1e-3;
     o.regularization.approach_length = c.kec_approach_transition_mm * 1e-3;
+    o.regularization.clip_at_centre = c.kec_clip_at_centre;
+    o.rounding_length = c.kec_kink_rounding_mm * 1e-3;
+    o.jump_threshold = c.kec_jump_threshold_mm * 1e-3;
     let left = EquivalentProfile::build(&table, Side::Left, &o)
         .map_err(|e| anyhow!("KEC equivalent profile (left): {e}"))?;
     let right = EquivalentProfile::build(&table, Side::Right, &o)
@@ -248,8 +251,10 @@ pub fn creep_settings(c: &ContactSpec) -> Result<CreepSettings> {
         wheel: steel,
         rail: steel,
         polach: PolachCreep::new(params).map_err(|e| anyhow!("contact (Polach): {e}"))?,
-        min_relative_lateral_curvature: 1.0,
-        min_speed: 0.1,
+        min_relative_lateral_curvature: c.hertz_min_b_per_m,
+        min_speed: c.min_speed_m_s,
+        lift_off_force: c.kec_lift_off_kn * 1e3,
+        split: c.kec_split,
     })
 }
 

@@ -38,7 +38,7 @@ use wheel_rail::hertz::{
 use wheel_rail::irregularity::RailIrregularitySample;
 
 use crate::constraint::{KecState, KecWheelset, RailIrregularity};
-use crate::forces::KecNormalForces;
+use crate::forces::{KecNormalForces, TwoPointSplit, WheelsetReaction};
 use crate::profile::{ProfilePoint, RealPoint};
 
 const EMPTY_POINT: ProfilePoint = ProfilePoint {
@@ -241,18 +241,28 @@ pub struct CreepSettings {
     pub rail: ElasticMaterial,
     /// Polach's law.
     pub polach: PolachCreep,
-    /// Smallest relative lateral curvature used for a Hertz ellipse, 1/m
-    /// (default 1.0, a 1 m relative radius): keeps the nearly conformal
-    /// S1002/UIC60 tread and the root/gauge-corner contacts elliptic.
+    /// Floor on the Hertz lateral relative curvature B = (k_wheel + k_rail)/2
+    /// (the half sum of the lateral profile curvatures), 1/m (default 1.0,
+    /// i.e. a relative lateral radius 1/(k_wheel + k_rail) of at most 0.5 m):
+    /// keeps the nearly conformal S1002/UIC60 tread and the root/gauge-corner
+    /// contacts elliptic. Where B is below it, the rail's lateral curvature
+    /// is raised until B equals it.
     pub min_relative_lateral_curvature: f64,
-    /// Smallest rolling speed used to normalise creepages, m/s (default 0.1).
+    /// Smallest rolling speed used to normalise creepages, m/s (default 0.1):
+    /// creepages are velocity differences over max(|V|, this).
     pub min_speed: f64,
+    /// Tension in a wheel's Eq. 11 normal force above which the run stops as
+    /// a lift-off, N (default [`LIFT_OFF_FORCE`] = 500 N).
+    pub lift_off_force: f64,
+    /// How a two-point zone's normal force is shared between tread and
+    /// flange (default: the paper's Eq. 11/12).
+    pub split: TwoPointSplit,
 }
 
 impl CreepSettings {
     /// Steel wheel on steel rail (E = 210 GPa, nu = 0.28) with Polach's law
-    /// `polach`, a 1 m floor on the relative lateral radius and 0.1 m/s on
-    /// the rolling speed.
+    /// `polach`, B >= 1 1/m, 0.1 m/s on the rolling speed, 500 N lift-off
+    /// tension and the paper's two-point split.
     pub fn steel(polach: PolachCreep) -> Self {
         let steel = ElasticMaterial::new(210e9, 0.28).expect("valid steel constants");
         Self {
@@ -261,7 +271,44 @@ impl CreepSettings {
             polach,
             min_relative_lateral_curvature: 1.0,
             min_speed: 0.1,
+            lift_off_force: LIFT_OFF_FORCE,
+            split: TwoPointSplit::Paper,
         }
+    }
+
+    /// Checks the numeric settings (positive floors and speed, non-negative
+    /// lift-off tension), naming the field.
+    pub fn validate(&self) -> Result<(), KecError> {
+        let checks: [(&'static str, f64, bool, &'static str); 3] = [
+            (
+                "min_relative_lateral_curvature",
+                self.min_relative_lateral_curvature,
+                self.min_relative_lateral_curvature > 0.0,
+                "a positive curvature in 1/m",
+            ),
+            (
+                "min_speed",
+                self.min_speed,
+                self.min_speed > 0.0,
+                "a positive speed in m/s",
+            ),
+            (
+                "lift_off_force",
+                self.lift_off_force,
+                self.lift_off_force >= 0.0,
+                "a non-negative force in N",
+            ),
+        ];
+        for (name, value, ok, expected) in checks {
+            if !(ok && value.is_finite()) {
+                return Err(KecError::InvalidParameter {
+                    name,
+                    value,
+                    expected,
+                });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -289,6 +336,12 @@ pub struct KecContactState {
     pub kec: KecState,
     /// Normal forces (Eq. 11/12) and moment error.
     pub normal: KecNormalForces,
+    /// The constraint's multipliers of Eq. 9 (rows C1..C4) the state was
+    /// evaluated with (the previous accepted step's, paper Sect. 6; zeros
+    /// before the first step). The constraint applies `-lambda[0]`,
+    /// `-lambda[1]` to the left wheel (track y, z, N) and `-lambda[2]`,
+    /// `-lambda[3]` to the right wheel.
+    pub multipliers: [f64; 4],
     /// Left wheel: tread point, flange point (None outside a two-point zone).
     pub left: [Option<PointCreep>; 2],
     /// Right wheel: tread point, flange point.
@@ -466,12 +519,13 @@ impl KecCreepForce {
     /// The full contact evaluation for the state in `ctx` (no side effects).
     pub fn evaluate(&self, ctx: &ForceContext) -> Result<KecContactState, KecError> {
         let mut out = [[None; 2]; 2];
-        let (kec, normal) = self.evaluate_with(ctx, &mut |side, slot, pc| {
+        let (kec, normal, multipliers) = self.evaluate_with(ctx, &mut |side, slot, pc| {
             out[side][slot] = Some(*pc);
         })?;
         Ok(KecContactState {
             kec,
             normal,
+            multipliers,
             left: out[0],
             right: out[1],
         })
@@ -485,7 +539,7 @@ impl KecCreepForce {
         &self,
         ctx: &ForceContext,
         visit: &mut impl FnMut(usize, usize, &PointCreep),
-    ) -> Result<(KecState, KecNormalForces), KecError> {
+    ) -> Result<(KecState, KecNormalForces, [f64; 4]), KecError> {
         let b = self.bodies[0];
         let q = ctx.body_q(b);
         let kec = KecState {
@@ -495,19 +549,24 @@ impl KecCreepForce {
             s_right: ctx.extras(self.constraint)[1],
         };
         let lambda = ctx.reactions(self.constraint);
-        let (mut q_z, mut q_roll) = (0.0, 0.0);
+        let mut multipliers = [0.0; 4];
+        let mut reaction = WheelsetReaction::default();
         if lambda.len() == 4 {
+            multipliers.copy_from_slice(lambda);
             let (pl, pr) = self.ws.profile_points_cached(kec.s_left, kec.s_right);
-            let l = self.ws.lateral_datum();
-            let r0 = self.ws.r0();
-            // -C_q^T lambda, z and roll columns of Eq. 9.
-            q_z = -(lambda[1] + lambda[3]);
-            q_roll = -(lambda[0] * (r0 + pl.f)
-                + lambda[1] * (l + kec.s_left)
-                + lambda[2] * (r0 + pr.f)
-                + lambda[3] * (kec.s_right - l));
+            // -C_q^T lambda, y, z and roll columns of Eq. 9.
+            reaction = WheelsetReaction::from_multipliers(
+                &multipliers,
+                &kec,
+                pl.f,
+                pr.f,
+                self.ws.r0(),
+                self.ws.lateral_datum(),
+            );
         }
-        let normal = self.ws.normal_forces(&kec, q_z, q_roll)?;
+        let normal = self
+            .ws
+            .normal_forces_split(&kec, &reaction, self.settings.split)?;
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = ctx.kinematics(b).rotation_without_pitch;
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
@@ -519,7 +578,7 @@ impl KecCreepForce {
                 visit(k, 1, &pc);
             }
         }
-        Ok((kec, normal))
+        Ok((kec, normal, multipliers))
     }
 }
 
@@ -554,7 +613,7 @@ impl ForceElement for KecCreepForce {
         let b = self.bodies[0];
         // The wrenches go straight into `out`; on a lift-off error below the
         // engine discards them with the evaluation.
-        let (_, normal) = self
+        let (_, normal, _) = self
             .evaluate_with(ctx, &mut |_, _, pc| {
                 let (f, m) = pc.forces.to_common_frame(&pc.frame);
                 out.add_force_at_offset(b, &pc.arm, &f);
@@ -567,7 +626,7 @@ impl ForceElement for KecCreepForce {
                 reason: e.to_string(),
             })?;
         for w in [&normal.left, &normal.right] {
-            if w.resultant < -LIFT_OFF_FORCE {
+            if w.resultant < -self.settings.lift_off_force {
                 let q = ctx.body_q(self.bodies[0]);
                 return Err(EngineError::ForceElement {
                     time: ctx.t(),
@@ -589,33 +648,36 @@ impl ForceElement for KecCreepForce {
         Ok(())
     }
     /// Per wheel (`left.`/`right.`): `fn` resultant F^n, `tread_fn` F^t,
-    /// `flange_fn` F^f (N); `fx`, `fy` the creep force sum in the track frame
-    /// (longitudinal, lateral positive left, N); `wheel_y`, `flange_wheel_y`
-    /// the real wheel coordinates of the tread and flange points (m); `qy`
-    /// the total (normal + creep) lateral force of the rail on the wheel
-    /// toward the track centre and `qz` the vertical one (N), `y_over_q`
-    /// their ratio (the derailment quotient Y/Q, to compare with Nadal's
-    /// limit), `tgamma` the wear number sum |Fx cx + Fy cy| over the points
-    /// (N); and `moment_error` (dimensionless, see [`crate::forces`]).
+    /// `flange_fn` F^f (N, paper Eq. 11/12: the forces that feed the creep
+    /// law); `fx`, `fy` the creep force sum in the track frame (longitudinal,
+    /// lateral positive left, N); `wheel_y`, `flange_wheel_y` the real wheel
+    /// coordinates of the tread and flange points (m); `qy`, `qz` the lateral
+    /// (toward the track centre) and vertical sums of the Eq. 11/12
+    /// real-point normal forces plus creep (N; an estimate from the real
+    /// contact geometry, not the applied force in a two-point zone, see
+    /// [`crate::forces`]); `y`, `q` the total force the dynamics apply to
+    /// the wheel, track frame (lateral positive left, vertical positive up,
+    /// N): the constraint's own reaction (`-lambda` of the wheel's two rows
+    /// of Eq. 9) plus the creep forces; `y_over_q` the derailment quotient
+    /// Y/Q of these applied forces with Y toward the track centre (to
+    /// compare with Nadal's limit); `tgamma` the wear number sum
+    /// |Fx cx + Fy cy| over the points (N). Per wheelset: `track_shifting`
+    /// the sum of `y` of both wheels (N, positive left: the lateral force of
+    /// the rails on the wheelset), `lateral_error` the lateral sum of the
+    /// real-point normal forces minus the constraint's lateral reaction (N,
+    /// see [`crate::forces`]) and `moment_error` (dimensionless).
+    ///
+    /// The reactions are those of the previous accepted step (paper Sect. 6,
+    /// [`ForceContext::reactions`]), as for the creep forces.
     fn output_names(&self) -> Vec<OutputName> {
         let mut v = Vec::new();
         for side in [Side::Left, Side::Right] {
-            for (n, u) in [
-                ("fn", "N"),
-                ("tread_fn", "N"),
-                ("flange_fn", "N"),
-                ("fx", "N"),
-                ("fy", "N"),
-                ("wheel_y", "m"),
-                ("flange_wheel_y", "m"),
-                ("qy", "N"),
-                ("qz", "N"),
-                ("y_over_q", "1"),
-                ("tgamma", "N"),
-            ] {
+            for (n, u) in OUTPUT_FIELDS {
                 v.push(OutputName::new(format!("{side}.{n}"), u));
             }
         }
+        v.push(OutputName::new("track_shifting", "N"));
+        v.push(OutputName::new("lateral_error", "N"));
         v.push(OutputName::new("moment_error", "1"));
         v
     }
@@ -625,6 +687,8 @@ impl ForceElement for KecCreepForce {
             return;
         };
         let at = ctx.kinematics(self.bodies[0]).track_rotation;
+        let n = OUTPUT_FIELDS.len();
+        let mut shifting = 0.0;
         for (k, (w, pts)) in [(st.normal.left, st.left), (st.normal.right, st.right)]
             .iter()
             .enumerate()
@@ -645,22 +709,51 @@ impl ForceElement for KecCreepForce {
             // wheel's force on the rail is the opposite), Q vertical.
             let inward = if k == 0 { -1.0 } else { 1.0 };
             let (qy, qz) = (inward * total_track.y, total_track.z);
-            let o = &mut out[11 * k..11 * k + 11];
-            o[0] = w.resultant;
-            o[1] = w.tread;
-            o[2] = w.flange;
-            o[3] = fx;
-            o[4] = fy;
-            o[5] = w.tread_point.wheel_y;
-            o[6] = w.flange_point.wheel_y;
-            o[7] = qy;
-            o[8] = qz;
-            o[9] = if qz > 0.0 { qy / qz } else { f64::NAN };
-            o[10] = tgamma;
+            // Applied: the constraint's reaction on this wheel (its rows of
+            // Eq. 9 have unit y and z derivatives) plus the creep forces.
+            let y = -st.multipliers[2 * k] + f_track.y;
+            let q = -st.multipliers[2 * k + 1] + f_track.z;
+            shifting += y;
+            let o = &mut out[n * k..n * k + n];
+            o.copy_from_slice(&[
+                w.resultant,
+                w.tread,
+                w.flange,
+                fx,
+                fy,
+                w.tread_point.wheel_y,
+                w.flange_point.wheel_y,
+                qy,
+                qz,
+                y,
+                q,
+                if q > 0.0 { inward * y / q } else { f64::NAN },
+                tgamma,
+            ]);
         }
-        out[22] = st.normal.moment_error();
+        out[2 * n] = shifting;
+        out[2 * n + 1] = st.normal.lateral_error();
+        out[2 * n + 2] = st.normal.moment_error();
     }
 }
+
+/// Per-wheel outputs of [`KecCreepForce`] (names and units; the same names
+/// as `contact-elastic`'s, so runs compare column by column).
+const OUTPUT_FIELDS: [(&str, &str); 13] = [
+    ("fn", "N"),
+    ("tread_fn", "N"),
+    ("flange_fn", "N"),
+    ("fx", "N"),
+    ("fy", "N"),
+    ("wheel_y", "m"),
+    ("flange_wheel_y", "m"),
+    ("qy", "N"),
+    ("qz", "N"),
+    ("y", "N"),
+    ("q", "N"),
+    ("y_over_q", "1"),
+    ("tgamma", "N"),
+];
 
 #[cfg(test)]
 mod tests {

@@ -1,6 +1,7 @@
 //! Normal contact forces from the KEC generalised reactions (paper Eq. 11),
 //! their split onto the tread and flange points inside a two-point zone
-//! (Eq. 12), and the moment error that split leaves (Fig. 19).
+//! (Eq. 12), the moment error that split leaves (Fig. 19), and a consistent
+//! variant of the split ([`TwoPointSplit::Reaction`]).
 //!
 //! Sign conventions: `q_z` is the vertical generalised reaction force on the
 //! wheelset (N, track frame z up; about +m g at rest), `q_roll` the
@@ -16,8 +17,15 @@
 //! action; the error is zero when the fictitious point coincides with the
 //! tread or flange point or lies on the line through the intersection of
 //! their normals.
+//!
+//! **Lateral error**: the lateral (track y) sum of the applied real-point
+//! normal forces minus the constraint's lateral reaction `-C_y^T lambda`.
+//! Outside the regularised zones and the kink rounding windows it vanishes
+//! (both are normal to the allowed motion and agree in z and roll); in a
+//! forbidden zone Eq. 11 writes the force along the fictitious normal, which
+//! keeps z and roll but not y (R = 100 m wheelset: 5.4 kN against 1.1 kN).
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::constraint::{KecState, KecWheelset};
 use crate::profile::{RealContact, RealPoint};
@@ -84,6 +92,61 @@ pub fn split_two_point(
     solve2(&a, &(n_r * f_n), n_t.norm() * n_f.norm(), "Eq. 12")
 }
 
+/// How the normal force of a wheel in a two-point zone is shared between its
+/// tread and flange points (a `[contact] split` scenario field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TwoPointSplit {
+    /// The paper's: Eq. 11 at the fictitious point, split by Eq. 12 (keeps
+    /// the vertical reaction and F^n's vector; leaves the Fig. 19 moment
+    /// error and a lateral error, see the module docs).
+    #[default]
+    Paper,
+    /// The smallest change (least squares over the point forces) of the
+    /// paper's forces that makes the real-point normal forces reproduce the
+    /// constraint's whole planar reaction: lateral, vertical and roll
+    /// (`-C_q^T lambda` on y, z, roll). Used only when a wheel is in a
+    /// two-point zone (3 or 4 point forces for 3 equations); in single-point
+    /// contact the paper's Eq. 11 forces are kept (they reproduce z and roll
+    /// exactly and y up to the kink rounding).
+    Reaction,
+}
+
+/// The generalised planar reaction of a wheelset's KEC constraint,
+/// `-C_q^T lambda` on y, z and roll (paper Eq. 13 sign convention).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelsetReaction {
+    /// Lateral, track frame y (positive left), N.
+    pub lateral: f64,
+    /// Vertical, track frame z (positive up), N.
+    pub vertical: f64,
+    /// Roll torque about the wheelset's longitudinal axis, N m.
+    pub roll: f64,
+}
+
+impl WheelsetReaction {
+    /// From the four multipliers of Eq. 9 (rows C1..C4 of
+    /// [`crate::constraint`]) at the state `x` with the profile points
+    /// `f_left = f^lk(s^lk)`, `f_right = f^rk(s^rk)` (m).
+    pub fn from_multipliers(
+        lambda: &[f64; 4],
+        x: &KecState,
+        f_left: f64,
+        f_right: f64,
+        r0: f64,
+        lateral_datum: f64,
+    ) -> Self {
+        let l = lateral_datum;
+        Self {
+            lateral: -(lambda[0] + lambda[2]),
+            vertical: -(lambda[1] + lambda[3]),
+            roll: -(lambda[0] * (r0 + f_left)
+                + lambda[1] * (l + x.s_left)
+                + lambda[2] * (r0 + f_right)
+                + lambda[3] * (x.s_right - l)),
+        }
+    }
+}
+
 /// The normal forces on one wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelNormalForces {
@@ -134,6 +197,10 @@ pub struct KecNormalForces {
     pub reaction_torque: f64,
     /// Roll torque of the applied split forces, N m.
     pub applied_torque: f64,
+    /// Lateral reaction of the constraint (track y), N (NaN when not given).
+    pub reaction_lateral: f64,
+    /// Lateral (track y) sum of the applied real-point normal forces, N.
+    pub applied_lateral: f64,
 }
 
 impl KecNormalForces {
@@ -141,6 +208,82 @@ impl KecNormalForces {
     pub fn moment_error(&self) -> f64 {
         (self.applied_torque - self.reaction_torque) / self.reaction_torque.abs()
     }
+
+    /// Applied minus reaction lateral force (see the module docs), N.
+    pub fn lateral_error(&self) -> f64 {
+        self.applied_lateral - self.reaction_lateral
+    }
+}
+
+/// Track-frame lateral component of a wheel's applied normal forces, N.
+fn applied_lateral(w: &WheelNormalForces, roll: f64) -> f64 {
+    rot(roll, w.tread_point.normal).x * w.tread + rot(roll, w.flange_point.normal).x * w.flange
+}
+
+/// The generalised direction (y, z, roll / r0) of a unit normal force at `p`.
+fn column(p: &RealPoint, roll: f64, r0: f64) -> Vector3<f64> {
+    let n = rot(roll, p.normal);
+    Vector3::new(n.x, n.y, cross(&p.position, &p.normal) / r0)
+}
+
+/// [`TwoPointSplit::Reaction`]: corrects the point forces of `left`, `right`
+/// (paper values on entry) by the least-squares-smallest change that makes
+/// them reproduce `r`. No allocation.
+fn reaction_split(
+    left: &mut WheelNormalForces,
+    right: &mut WheelNormalForces,
+    r: &WheelsetReaction,
+    roll: f64,
+    r0: f64,
+) -> Result<(), KecError> {
+    // Up to four unknowns: left tread, left flange, right tread, right flange.
+    let mut cols = [Vector3::zeros(); 4];
+    let mut f = [0.0; 4];
+    let mut used = [false; 4];
+    for (k, w) in [&*left, &*right].into_iter().enumerate() {
+        cols[2 * k] = column(&w.tread_point, roll, r0);
+        f[2 * k] = w.tread;
+        used[2 * k] = true;
+        if w.two_point {
+            cols[2 * k + 1] = column(&w.flange_point, roll, r0);
+            f[2 * k + 1] = w.flange;
+            used[2 * k + 1] = true;
+        }
+    }
+    let target = Vector3::new(r.lateral, r.vertical, r.roll / r0);
+    let mut e = target;
+    let mut aat = Matrix3::zeros();
+    for i in 0..4 {
+        if used[i] {
+            e -= cols[i] * f[i];
+            aat += cols[i] * cols[i].transpose();
+        }
+    }
+    let scale = target.norm().max(1.0);
+    let w = aat.lu().solve(&e).ok_or(KecError::Singular {
+        what: "two-point reaction split",
+        det: aat.determinant(),
+    })?;
+    if !(w.iter().all(|v| v.is_finite()) && (aat * w - e).norm() <= 1e-9 * scale) {
+        return Err(KecError::Singular {
+            what: "two-point reaction split",
+            det: aat.determinant(),
+        });
+    }
+    for i in 0..4 {
+        if used[i] {
+            f[i] += cols[i].dot(&w);
+        }
+    }
+    left.tread = f[0];
+    right.tread = f[2];
+    if left.two_point {
+        left.flange = f[1];
+    }
+    if right.two_point {
+        right.flange = f[3];
+    }
+    Ok(())
 }
 
 fn wheel_forces(
@@ -205,7 +348,32 @@ impl KecWheelset {
             right,
             reaction_torque: q_roll,
             applied_torque: left.applied_torque() + right.applied_torque(),
+            reaction_lateral: f64::NAN,
+            applied_lateral: applied_lateral(&left, x.roll) + applied_lateral(&right, x.roll),
         })
+    }
+
+    /// [`Self::normal_forces`] from the constraint's whole planar reaction
+    /// `r`, with the two-point split `split`: [`TwoPointSplit::Paper`] gives
+    /// exactly [`Self::normal_forces`] (with the lateral reaction recorded),
+    /// [`TwoPointSplit::Reaction`] corrects the tread and flange forces so that
+    /// they reproduce `r` in y, z and roll whenever a wheel is in a two-point
+    /// zone. `resultant` stays the Eq. 11 F^n in both. No allocation.
+    pub fn normal_forces_split(
+        &self,
+        x: &KecState,
+        r: &WheelsetReaction,
+        split: TwoPointSplit,
+    ) -> Result<KecNormalForces, KecError> {
+        let mut nf = self.normal_forces(x, r.vertical, r.roll)?;
+        nf.reaction_lateral = r.lateral;
+        if split == TwoPointSplit::Reaction && (nf.left.two_point || nf.right.two_point) {
+            reaction_split(&mut nf.left, &mut nf.right, r, x.roll, self.r0())?;
+            nf.applied_torque = nf.left.applied_torque() + nf.right.applied_torque();
+            nf.applied_lateral =
+                applied_lateral(&nf.left, x.roll) + applied_lateral(&nf.right, x.roll);
+        }
+        Ok(nf)
     }
 }
 

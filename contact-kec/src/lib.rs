@@ -72,7 +72,8 @@ pub use constraint::{
 pub use element::{CreepSettings, KecConstraint, KecContactState, KecCreepForce, PointCreep};
 pub use error::KecError;
 pub use forces::{
-    KecNormalForces, WheelNormalForces, normal_forces_from_reactions, split_two_point,
+    KecNormalForces, TwoPointSplit, WheelNormalForces, WheelsetReaction,
+    normal_forces_from_reactions, split_two_point,
 };
 pub use output::{write_profiles_csv, write_profiles_csv_file};
 pub use profile::{

@@ -70,8 +70,7 @@ fn run_with(t_end: f64, print: bool, o: EquivalentProfileOptions) -> engine::Sim
         wheel: steel,
         rail: steel,
         polach: PolachCreep::new(PolachParameters::constant_friction(0.3)).unwrap(),
-        min_relative_lateral_curvature: 1.0,
-        min_speed: 0.1,
+        ..CreepSettings::steel(PolachCreep::new(PolachParameters::constant_friction(0.3)).unwrap())
     };
     b.add_force(KecCreepForce::new("creep", body, ws.clone(), kec, settings));
     let sys = b.build().unwrap();

@@ -148,6 +148,26 @@ pub struct ContactSpec {
     pub young_gpa: f64,
     /// Poisson's ratio of wheel and rail (-).
     pub poisson: f64,
+    /// KEC: full rounding length 2h of every slope kink of the equivalent
+    /// profile f^k, mm (0 disables the rounding).
+    pub kec_kink_rounding_mm: f64,
+    /// KEC: whether the regularisation zones are clipped at the centred
+    /// position (the tread jump near y = 0).
+    pub kec_clip_at_centre: bool,
+    /// KEC: jump recognition threshold on the real wheel contact coordinate
+    /// between neighbouring table samples, mm.
+    pub kec_jump_threshold_mm: f64,
+    /// KEC: tension of a wheel's Eq. 11 normal force above which the run
+    /// stops as a lift-off, kN.
+    pub kec_lift_off_kn: f64,
+    /// KEC: how a two-point zone's normal force is shared between tread and
+    /// flange (`paper` = Eq. 11/12, `reaction`).
+    pub kec_split: contact_kec::TwoPointSplit,
+    /// Both models: floor on the Hertz lateral relative curvature
+    /// B = (k_wheel + k_rail) / 2, 1/m.
+    pub hertz_min_b_per_m: f64,
+    /// Both models: smallest rolling speed used to normalise creepages, m/s.
+    pub min_speed_m_s: f64,
 }
 
 /// Paper Table 3 presets: (k_h N/m^1.5, c_h N s/m^2).
@@ -557,6 +577,13 @@ pub fn default_contact() -> ContactSpec {
         polach_ks: 1.0,
         young_gpa: 210.0,
         poisson: 0.3,
+        kec_kink_rounding_mm: 1.0,
+        kec_clip_at_centre: true,
+        kec_jump_threshold_mm: 0.5,
+        kec_lift_off_kn: 0.5,
+        kec_split: contact_kec::TwoPointSplit::Paper,
+        hertz_min_b_per_m: 1.0,
+        min_speed_m_s: 0.1,
     }
 }
 
@@ -606,6 +633,22 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
         polach_ks: f("polach_ks", 1.0, Range::Within(0.0, 10.0)),
         young_gpa: f("young_gpa", 210.0, Range::Positive),
         poisson: f("poisson", 0.3, Range::Within(0.0, 0.5)),
+        kec_kink_rounding_mm: f("kink_rounding_mm", 1.0, Range::Within(0.0, 10.0)),
+        kec_clip_at_centre: t.as_ref().is_none_or(|t| t.bool_or("clip_at_centre", true)),
+        kec_jump_threshold_mm: f("jump_threshold_mm", 0.5, Range::Within(0.01, 10.0)),
+        kec_lift_off_kn: f("lift_off_kn", 0.5, Range::NonNegative),
+        kec_split: match t
+            .as_ref()
+            .map_or("paper".to_string(), |t| {
+                t.choice_or("split", "paper", &["paper", "reaction"])
+            })
+            .as_str()
+        {
+            "reaction" => contact_kec::TwoPointSplit::Reaction,
+            _ => contact_kec::TwoPointSplit::Paper,
+        },
+        hertz_min_b_per_m: f("hertz_min_b_per_m", 1.0, Range::Positive),
+        min_speed_m_s: f("min_speed_m_s", 0.1, Range::Positive),
     };
     if let Some(t) = &t {
         t.finish();
