@@ -420,8 +420,13 @@ const OUTPUT_SLOTS: usize = 2;
 /// furthest to the field side), `flange_fn` (all other patches), `fx`, `fy`
 /// creep force sum (track axes), `wheel_y`, `flange_wheel_y` wheel profile
 /// coordinates, `qy` total lateral force of the rail on the wheel toward the
-/// track centre, `qz` vertical, `y_over_q` (Y/Q), `tgamma` wear number.
-const COMMON_FIELDS: [(&str, &str); 11] = [
+/// track centre, `qz` vertical, `y`, `q` the same total force in the track
+/// frame (lateral positive left, vertical up: the force the dynamics apply),
+/// `y_over_q` (Y/Q, Y toward the track centre), `tgamma` wear number. Per
+/// wheelset (after both wheels): `track_shifting`, the sum of `y` of both
+/// wheels (N, positive left), and `lateral_error` (0 here: the KEC's
+/// real-point minus applied lateral force).
+const COMMON_FIELDS: [(&str, &str); 13] = [
     ("fn", "N"),
     ("tread_fn", "N"),
     ("flange_fn", "N"),
@@ -431,6 +436,8 @@ const COMMON_FIELDS: [(&str, &str); 11] = [
     ("flange_wheel_y", "m"),
     ("qy", "N"),
     ("qz", "N"),
+    ("y", "N"),
+    ("q", "N"),
     ("y_over_q", "1"),
     ("tgamma", "N"),
 ];
@@ -514,6 +521,8 @@ impl ForceElement for ElasticWheelsetContact {
                 v.push(OutputName::new(format!("{side}.{n}"), u));
             }
         }
+        v.push(OutputName::new("track_shifting", "N"));
+        v.push(OutputName::new("lateral_error", "N"));
         for side in ["left", "right"] {
             v.push(OutputName::new(format!("{side}_fn"), "N"));
             v.push(OutputName::new(format!("{side}_patches"), "-"));
@@ -533,6 +542,7 @@ impl ForceElement for ElasticWheelsetContact {
     /// axle plane and contact angle (zeros for a missing patch).
     fn outputs_in_place(&self, _ctx: &ForceContext, out: &mut [f64]) {
         let mut i = 0;
+        let mut shifting = 0.0;
         for side in Side::BOTH {
             // The tread patch is the one furthest to the field side (largest
             // wheel profile coordinate); every other patch counts as flange.
@@ -560,6 +570,7 @@ impl ForceElement for ElasticWheelsetContact {
             let tread_y = tread.map_or(f64::NAN, |t| t.geometry.wheel_y);
             let inward = if side == Side::Left { -1.0 } else { 1.0 };
             let (qy, qz) = (inward * total.y, total.z);
+            shifting += total.y;
             out[i..i + COMMON_FIELDS.len()].copy_from_slice(&[
                 fn_sum,
                 fn_sum - flange_fn,
@@ -570,11 +581,16 @@ impl ForceElement for ElasticWheelsetContact {
                 if flange_y.is_nan() { tread_y } else { flange_y },
                 qy,
                 qz,
+                total.y,
+                total.z,
                 if qz > 0.0 { qy / qz } else { f64::NAN },
                 tgamma,
             ]);
             i += COMMON_FIELDS.len();
         }
+        out[i] = shifting;
+        out[i + 1] = 0.0;
+        i += 2;
         for side in Side::BOTH {
             out[i] = self.last.side_normal_force(side);
             out[i + 1] = self.last.side_patches(side).count() as f64;
