@@ -845,6 +845,70 @@ speed_m_s = 10.0
         assert!(text.iter().all(|m| m.starts_with("w.toml:")), "{text:#?}");
     }
 
+    /// The KEC/creep settings of issue 17 part 3: defaults equal the
+    /// library's, values are read, bad ones name the field.
+    #[test]
+    fn contact_settings_have_library_defaults_and_named_errors() {
+        let s = parse_scenario(Path::new("w.toml"), WHEELSET).expect("valid");
+        let lib = contact_kec::EquivalentProfileOptions::default();
+        let creep = contact_kec::CreepSettings::steel(
+            wheel_rail::creep::PolachCreep::new(
+                wheel_rail::creep::PolachParameters::constant_friction(0.3),
+            )
+            .unwrap(),
+        );
+        assert_eq!(s.contact.kec_kink_rounding_mm * 1e-3, lib.rounding_length);
+        assert_eq!(s.contact.kec_jump_threshold_mm * 1e-3, lib.jump_threshold);
+        assert_eq!(
+            s.contact.kec_clip_at_centre,
+            lib.regularization.clip_at_centre
+        );
+        assert_eq!(s.contact.kec_lift_off_kn * 1e3, creep.lift_off_force);
+        assert_eq!(
+            s.contact.hertz_min_b_per_m,
+            creep.min_relative_lateral_curvature
+        );
+        assert_eq!(s.contact.min_speed_m_s, creep.min_speed);
+        assert_eq!(s.contact.kec_split, creep.split);
+        let set = WHEELSET.replace(
+            "[motion]",
+            "[contact]\nkink_rounding_mm = 2.0\nclip_at_centre = false\njump_threshold_mm = 0.3\n\
+             lift_off_kn = 1.5\nsplit = \"reaction\"\nhertz_min_b_per_m = 0.5\nmin_speed_m_s = 0.2\n\n[motion]",
+        );
+        let c = parse_scenario(Path::new("w.toml"), &set)
+            .expect("valid")
+            .contact;
+        assert_eq!(
+            (
+                c.kec_kink_rounding_mm,
+                c.kec_clip_at_centre,
+                c.kec_jump_threshold_mm,
+                c.kec_lift_off_kn
+            ),
+            (2.0, false, 0.3, 1.5)
+        );
+        assert_eq!(c.kec_split, contact_kec::TwoPointSplit::Reaction);
+        assert_eq!((c.hertz_min_b_per_m, c.min_speed_m_s), (0.5, 0.2));
+        let bad = WHEELSET.replace(
+            "[motion]",
+            "[contact]\nkink_rounding_mm = -1.0\nsplit = \"papr\"\nhertz_min_b_per_m = 0.0\n\
+             min_speed_m_s = -0.1\nlift_off_kn = -2.0\njump_threshold_mm = 0.0\nclip_at_centre = 1\n\n[motion]",
+        );
+        let d = parse_scenario(Path::new("w.toml"), &bad).expect_err("invalid");
+        let text: Vec<String> = d.iter().map(|x| x.to_string()).collect();
+        for f in [
+            "contact.kink_rounding_mm",
+            "contact.split",
+            "contact.hertz_min_b_per_m",
+            "contact.min_speed_m_s",
+            "contact.lift_off_kn",
+            "contact.jump_threshold_mm",
+            "contact.clip_at_centre",
+        ] {
+            assert!(text.iter().any(|m| m.contains(f)), "{f}: {text:#?}");
+        }
+    }
+
     #[test]
     fn transition_must_join_two_segments() {
         let bad = WHEELSET.replacen("type = \"tangent\"", "type = \"transition\"", 1);
