@@ -54,7 +54,8 @@ pub struct CreepSettings {
     /// Polach's law.
     pub polach: PolachCreep,
     /// Smallest relative lateral curvature B used for a Hertz ellipse, 1/m
-    /// (default 1.0: a 1 m relative radius), as in `contact-kec`: keeps the
+    /// (B = half the sum of the lateral curvatures; default 1.0, i.e. a relative
+    /// lateral radius of at most 0.5 m), as in `contact-kec`: keeps the
     /// nearly conformal S1002/UIC60 tread and the root/gauge-corner zones
     /// elliptic.
     pub min_relative_lateral_curvature: f64,
