@@ -7,13 +7,19 @@
 //! * [`KecCreepForce`]: the tangential (creep) forces at the real contact
 //!   points: Eq. 10 correspondence (regularised), normal forces from the
 //!   previous accepted step's multipliers (Eq. 11, split by Eq. 12 in a
-//!   two-point zone), a Hertz ellipse from the real profile curvatures at each
-//!   real point (tread and flange each their own), creepages from the
-//!   wheelset's motion, and Polach's law with spin.
+//!   two-point zone, or by [`TwoPointSplit::Reaction`]), a Hertz ellipse
+//!   from the real profile curvatures at each real point (tread and flange
+//!   each their own), creepages from the wheelset's motion, and Polach's
+//!   law with spin.
 //!
 //! Vertical datum: the wheelset's body coordinate `z` is its centre height
 //! above the track frame origin; the knife edges (the plane of the rail tops)
 //! are at `rail_level` in that frame, so `zbar = z - r0 - rail_level`.
+//!
+//! Outputs: besides the Eq. 11/12 forces, the total force the dynamics
+//! apply to each wheel (the constraint's reaction plus creep), whose sums
+//! over a vehicle obey its lateral and vertical balance
+//! ([`KecCreepForce`]'s `output_names`).
 //!
 //! Sign of the reactions: the engine's Eq. 13 reads `M qdd + C_q^T lambda =
 //! Q`, so the generalised contact reaction is `-C_q^T lambda`; its z and roll
@@ -595,6 +601,14 @@ impl ForceElement for KecCreepForce {
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
         if !self.checked {
+            self.settings
+                .validate()
+                .map_err(|e| EngineError::ForceElement {
+                    time: ctx.t(),
+                    element: self.name.clone(),
+                    reason: e.to_string(),
+                    recoverable: false,
+                })?;
             let r = self.consistency_residual(ctx);
             if r.is_nan() || r >= 1e-6 {
                 return Err(EngineError::ForceElement {

@@ -17,7 +17,9 @@
 //!    solution for (zbar, roll, s^lk, s^rk) given y, with the Jacobian and
 //!    evaluation counters.
 //! 5. **Normal forces** ([`forces`]): Eq. 11 from the generalised reactions,
-//!    Eq. 12 split onto tread and flange, and the moment error (Fig. 19).
+//!    Eq. 12 split onto tread and flange, the moment error (Fig. 19) and the
+//!    lateral error, and a split that reproduces the whole reaction
+//!    ([`TwoPointSplit::Reaction`]).
 //! 6. **Output** ([`output`]): the profiles and correspondences as CSV.
 //! 7. **Engine elements** ([`element`]): [`KecConstraint`] (Eq. 9 as an
 //!    `engine::Constraint`, dependent z, roll, s^lk, s^rk) and

@@ -235,3 +235,39 @@ fn real_point_forces_reproduce_the_lateral_reaction_outside_the_zones() {
         "flank beyond 7 mm: lateral error {far_err:e} of the load at y = {far_y}"
     );
 }
+
+/// Bad creep settings are an error naming the field, not a panic.
+#[test]
+fn creep_settings_name_the_bad_field() {
+    use contact_kec::CreepSettings;
+    use wheel_rail::creep::{PolachCreep, PolachParameters};
+    let ok =
+        CreepSettings::steel(PolachCreep::new(PolachParameters::constant_friction(0.3)).unwrap());
+    assert!(ok.validate().is_ok());
+    for (field, s) in [
+        (
+            "min_relative_lateral_curvature",
+            CreepSettings {
+                min_relative_lateral_curvature: 0.0,
+                ..ok
+            },
+        ),
+        (
+            "min_speed",
+            CreepSettings {
+                min_speed: f64::NAN,
+                ..ok
+            },
+        ),
+        (
+            "lift_off_force",
+            CreepSettings {
+                lift_off_force: -1.0,
+                ..ok
+            },
+        ),
+    ] {
+        let e = s.validate().expect_err(field).to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
