@@ -160,7 +160,12 @@ fn check(b: &Balance, tol_y: f64, tol_q_rel: f64, what: &str) {
 // KEC: the reported y, q are the constraint's multipliers (previous accepted
 // step) plus the creep forces, i.e. what the dynamics apply; in a stationary
 // state the identities hold to the integrator's residual acceleration. 1 N
-// on lateral demands of 0.4-1.1 kN and 1e-4 of the weight.
+// on lateral demands of 0.4-1.1 kN and 1e-4 of the weight. On a bogie each
+// body's y is taken in the track frame at its own s (axes 2.5 mrad apart
+// at R = 1000 m), so opposite longitudinal suspension forces P between the
+// front and rear wheelsets add about 2.5e-3 P to the sum: measured P = 18 N
+// (no cant) and 120 N (100 mm cant, 20 m/s), i.e. 0.04 and 0.30 N, the
+// residuals these tests show.
 
 #[test]
 fn kec_wheelset_r100_forces_add_up() {
