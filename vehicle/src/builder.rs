@@ -613,7 +613,7 @@ impl VehicleBuilder {
             let Part::Wheelset(w) = p else { continue };
             let element = format!("{}.contact", w.name);
             let contact_handle: ForceHandle = match (ws, model_of(p)) {
-                (Some(ws), _) => {
+                (Some(ws), Some(ContactModel::Kec(k))) => {
                     let c = b.add_constraint(KecConstraint::new(
                         format!("{}.kec", w.name),
                         *h,
@@ -625,7 +625,7 @@ impl VehicleBuilder {
                         *h,
                         ws.clone(),
                         c,
-                        self.creep.kec_settings()?,
+                        self.creep.kec_settings(&k)?,
                     ))
                 }
                 (None, Some(ContactModel::Elastic(e))) => {

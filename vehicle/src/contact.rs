@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use contact_elastic::{NormalLaw, SearchSettings};
 use contact_kec::planar::table_from_clt;
-use contact_kec::{EquivalentProfile, EquivalentProfileOptions, KecWheelset, Side};
+use contact_kec::{EquivalentProfile, EquivalentProfileOptions, KecWheelset, Side, TwoPointSplit};
 use wheel_rail::clt::ContactLookupTable;
 use wheel_rail::creep::{PolachCreep, PolachParameters};
 use wheel_rail::hertz::ElasticMaterial;
@@ -33,6 +33,12 @@ pub struct KecSettings {
     pub table_half_range: f64,
     /// Sampling step of that table, m (default 0.02 mm).
     pub table_step: f64,
+    /// Tension of a wheel's Eq. 11 normal force above which the run stops as
+    /// a lift-off, N (default 500 N).
+    pub lift_off_force: f64,
+    /// How a two-point zone's normal force is shared between tread and
+    /// flange (default: the paper's Eq. 11/12).
+    pub split: TwoPointSplit,
 }
 
 impl Default for KecSettings {
@@ -42,6 +48,8 @@ impl Default for KecSettings {
             profile: EquivalentProfileOptions::default(),
             table_half_range: 9e-3,
             table_step: 0.02e-3,
+            lift_off_force: contact_kec::element::LIFT_OFF_FORCE,
+            split: TwoPointSplit::Paper,
         }
     }
 }
@@ -186,14 +194,20 @@ impl CreepLaw {
         })
     }
 
-    /// The KEC element's creep settings.
-    pub fn kec_settings(&self) -> Result<contact_kec::CreepSettings, VehicleError> {
+    /// The KEC element's creep settings with the KEC's own lift-off force
+    /// and two-point split.
+    pub fn kec_settings(
+        &self,
+        kec: &KecSettings,
+    ) -> Result<contact_kec::CreepSettings, VehicleError> {
         Ok(contact_kec::CreepSettings {
             wheel: self.material,
             rail: self.material,
             polach: self.polach_creep()?,
             min_relative_lateral_curvature: self.min_relative_lateral_curvature,
             min_speed: self.min_speed,
+            lift_off_force: kec.lift_off_force,
+            split: kec.split,
         })
     }
 
@@ -292,7 +306,14 @@ impl WheelRail {
     /// profiles. Built on the first call with these settings, then shared.
     pub fn kec_geometry(&self, settings: &KecSettings) -> Result<Arc<KecWheelset>, VehicleError> {
         let mut cache = self.kec.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some((_, ws)) = cache.iter().find(|(s, _)| s == settings) {
+        // The tables depend on the profile construction and the table range
+        // only (not on the lift-off force or the split).
+        let same = |s: &KecSettings| {
+            s.profile == settings.profile
+                && s.table_half_range == settings.table_half_range
+                && s.table_step == settings.table_step
+        };
+        if let Some((_, ws)) = cache.iter().find(|(s, _)| same(s)) {
             return Ok(ws.clone());
         }
         let clt = ContactLookupTable::build(

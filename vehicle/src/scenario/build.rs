@@ -142,10 +142,18 @@ pub fn track(s: &Scenario) -> Result<Track, VehicleError> {
 /// The contact model of a scenario's `[contact]` table.
 pub fn contact_model(c: &ContactSpec) -> Result<ContactModel, VehicleError> {
     Ok(match c.method {
-        ContactMethod::Kec => ContactModel::Kec(KecSettings::with_regularization(
-            c.kec_forbidden_transition_mm * 1e-3,
-            c.kec_approach_transition_mm * 1e-3,
-        )),
+        ContactMethod::Kec => {
+            let mut k = KecSettings::with_regularization(
+                c.kec_forbidden_transition_mm * 1e-3,
+                c.kec_approach_transition_mm * 1e-3,
+            );
+            k.profile.regularization.clip_at_centre = c.kec_clip_at_centre;
+            k.profile.rounding_length = c.kec_kink_rounding_mm * 1e-3;
+            k.profile.jump_threshold = c.kec_jump_threshold_mm * 1e-3;
+            k.lift_off_force = c.kec_lift_off_kn * 1e3;
+            k.split = c.kec_split;
+            ContactModel::Kec(k)
+        }
         ContactMethod::Elastic => ContactModel::Elastic(ElasticSettings::new(
             contact_elastic::NormalLaw::new(c.k_h, c.c_h).map_err(|source| {
                 VehicleError::Elastic {
@@ -171,7 +179,8 @@ pub fn creep_law(c: &ContactSpec) -> Result<CreepLaw, VehicleError> {
             k_s: c.polach_ks,
         },
         material,
-        ..CreepLaw::default()
+        min_relative_lateral_curvature: c.hertz_min_b_per_m,
+        min_speed: c.min_speed_m_s,
     })
 }
 

@@ -150,6 +150,26 @@ pub struct ContactSpec {
     pub young_gpa: f64,
     /// Poisson's ratio of wheel and rail (-).
     pub poisson: f64,
+    /// KEC: full rounding length 2h of every slope kink of the equivalent
+    /// profile f^k, mm (0 disables the rounding).
+    pub kec_kink_rounding_mm: f64,
+    /// KEC: whether the regularisation zones are clipped at the centred
+    /// position (the tread jump near y = 0).
+    pub kec_clip_at_centre: bool,
+    /// KEC: jump recognition threshold on the real wheel contact coordinate
+    /// between neighbouring table samples, mm.
+    pub kec_jump_threshold_mm: f64,
+    /// KEC: tension of a wheel's Eq. 11 normal force above which the run
+    /// stops as a lift-off, kN.
+    pub kec_lift_off_kn: f64,
+    /// KEC: how a two-point zone's normal force is shared between tread and
+    /// flange (`paper` = Eq. 11/12, `reaction`).
+    pub kec_split: contact_kec::TwoPointSplit,
+    /// Both models: floor on the Hertz lateral relative curvature
+    /// B = (k_wheel + k_rail) / 2, 1/m.
+    pub hertz_min_b_per_m: f64,
+    /// Both models: smallest rolling speed used to normalise creepages, m/s.
+    pub min_speed_m_s: f64,
 }
 
 /// Kind of body.
@@ -633,6 +653,13 @@ pub fn default_contact() -> ContactSpec {
         polach_ks: 1.0,
         young_gpa: ElasticMaterial::STEEL.youngs_modulus * 1e-9,
         poisson: ElasticMaterial::STEEL.poisson_ratio,
+        kec_kink_rounding_mm: 1.0,
+        kec_clip_at_centre: true,
+        kec_jump_threshold_mm: 0.5,
+        kec_lift_off_kn: 0.5,
+        kec_split: contact_kec::TwoPointSplit::Paper,
+        hertz_min_b_per_m: 1.0,
+        min_speed_m_s: 0.1,
     }
 }
 
@@ -694,6 +721,22 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
             ElasticMaterial::STEEL.poisson_ratio,
             Range::Within(0.0, 0.49),
         ),
+        kec_kink_rounding_mm: f("kink_rounding_mm", 1.0, Range::Within(0.0, 10.0)),
+        kec_clip_at_centre: t.as_ref().is_none_or(|t| t.bool_or("clip_at_centre", true)),
+        kec_jump_threshold_mm: f("jump_threshold_mm", 0.5, Range::Within(0.01, 10.0)),
+        kec_lift_off_kn: f("lift_off_kn", 0.5, Range::NonNegative),
+        kec_split: match t
+            .as_ref()
+            .map_or("paper".to_string(), |t| {
+                t.choice_or("split", "paper", &["paper", "reaction"])
+            })
+            .as_str()
+        {
+            "reaction" => contact_kec::TwoPointSplit::Reaction,
+            _ => contact_kec::TwoPointSplit::Paper,
+        },
+        hertz_min_b_per_m: f("hertz_min_b_per_m", 1.0, Range::Positive),
+        min_speed_m_s: f("min_speed_m_s", 0.1, Range::Positive),
     };
     if let Some(t) = &t {
         t.finish();
@@ -1092,6 +1135,70 @@ speed_m_s = 10.0
             "{text:#?}"
         );
         assert!(text.iter().all(|m| m.starts_with("w.toml:")), "{text:#?}");
+    }
+
+    /// The KEC/creep settings of issue 17 part 3: defaults equal the
+    /// library's, values are read, bad ones name the field.
+    #[test]
+    fn contact_settings_have_library_defaults_and_named_errors() {
+        let s = parse_scenario(Path::new("w.toml"), WHEELSET).expect("valid");
+        let lib = contact_kec::EquivalentProfileOptions::default();
+        let creep = contact_kec::CreepSettings::steel(
+            wheel_rail::creep::PolachCreep::new(
+                wheel_rail::creep::PolachParameters::constant_friction(0.3),
+            )
+            .unwrap(),
+        );
+        assert_eq!(s.contact.kec_kink_rounding_mm * 1e-3, lib.rounding_length);
+        assert_eq!(s.contact.kec_jump_threshold_mm * 1e-3, lib.jump_threshold);
+        assert_eq!(
+            s.contact.kec_clip_at_centre,
+            lib.regularization.clip_at_centre
+        );
+        assert_eq!(s.contact.kec_lift_off_kn * 1e3, creep.lift_off_force);
+        assert_eq!(
+            s.contact.hertz_min_b_per_m,
+            creep.min_relative_lateral_curvature
+        );
+        assert_eq!(s.contact.min_speed_m_s, creep.min_speed);
+        assert_eq!(s.contact.kec_split, creep.split);
+        let set = WHEELSET.replace(
+            "[motion]",
+            "[contact]\nkink_rounding_mm = 2.0\nclip_at_centre = false\njump_threshold_mm = 0.3\n\
+             lift_off_kn = 1.5\nsplit = \"reaction\"\nhertz_min_b_per_m = 0.5\nmin_speed_m_s = 0.2\n\n[motion]",
+        );
+        let c = parse_scenario(Path::new("w.toml"), &set)
+            .expect("valid")
+            .contact;
+        assert_eq!(
+            (
+                c.kec_kink_rounding_mm,
+                c.kec_clip_at_centre,
+                c.kec_jump_threshold_mm,
+                c.kec_lift_off_kn
+            ),
+            (2.0, false, 0.3, 1.5)
+        );
+        assert_eq!(c.kec_split, contact_kec::TwoPointSplit::Reaction);
+        assert_eq!((c.hertz_min_b_per_m, c.min_speed_m_s), (0.5, 0.2));
+        let bad = WHEELSET.replace(
+            "[motion]",
+            "[contact]\nkink_rounding_mm = -1.0\nsplit = \"papr\"\nhertz_min_b_per_m = 0.0\n\
+             min_speed_m_s = -0.1\nlift_off_kn = -2.0\njump_threshold_mm = 0.0\nclip_at_centre = 1\n\n[motion]",
+        );
+        let d = parse_scenario(Path::new("w.toml"), &bad).expect_err("invalid");
+        let text: Vec<String> = d.iter().map(|x| x.to_string()).collect();
+        for f in [
+            "contact.kink_rounding_mm",
+            "contact.split",
+            "contact.hertz_min_b_per_m",
+            "contact.min_speed_m_s",
+            "contact.lift_off_kn",
+            "contact.jump_threshold_mm",
+            "contact.clip_at_centre",
+        ] {
+            assert!(text.iter().any(|m| m.contains(f)), "{f}: {text:#?}");
+        }
     }
 
     #[test]
