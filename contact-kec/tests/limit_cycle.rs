@@ -70,8 +70,7 @@ fn settings() -> CreepSettings {
         wheel: steel,
         rail: steel,
         polach: PolachCreep::new(PolachParameters::constant_friction(0.3)).unwrap(),
-        min_relative_lateral_curvature: 1.0,
-        min_speed: 0.1,
+        ..CreepSettings::steel(PolachCreep::new(PolachParameters::constant_friction(0.3)).unwrap())
     }
 }
 
