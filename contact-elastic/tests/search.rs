@@ -20,51 +20,110 @@ fn pair() -> WheelRailPair {
     .unwrap()
 }
 
-/// The policy of `search`'s module docs: march the wheelset across the
-/// whole flange range (-10..10 mm, yaw oscillating +-8 mrad, 30 um below
-/// the rigid contact height) in 5 um steps, as an integrator would, and
-/// compare every warm-started result with a cold search (coarse scan every
-/// time): the same zones touch, with the same penetrations. A zone missed
-/// by the warm start (e.g. a flange coming into contact between rescans)
-/// would show up here.
-/// KNOWN LIMITATION, kept visible: S1002/UIC60 has near-conformal stretches
-/// (the tread near the 0.23 mm CLT jump, the 13 mm flange root against the
-/// 13 mm gauge corner) where the gap is flat and the set of local minima is
-/// ill-conditioned: warm-started and cold searches can then disagree on a
-/// zone until the next rescan. Measured with the defaults: 59 of 8002 wheel
-/// evaluations, the odd zone up to 24 um deep (of 30 um imposed), all at
-/// |y| in 0.2-0.5 mm and 6.18-6.26 mm. Local rescans of conformal stretches
-/// (`conformal_curvature = 1`) reduce but do not remove it. The bound below
-/// guards against regressions; it is not a pass mark for the method.
+/// The warm-start path of `search`'s module docs (tracking by Newton from
+/// the last solution between coarse scans, `rescan_interval = 200` as in
+/// `benches/benches/elastic.rs`; the default, 0, scans at every search and
+/// would compare the cold search with itself): march the wheelset across
+/// the whole flange range (-10..10 mm, yaw oscillating +-8 mrad, 30 um
+/// below the rigid contact height) in 5 um steps, as an integrator would,
+/// and compare every warm-started result with a cold search: the same zones
+/// touch, with the same penetrations. A zone missed by the warm start (e.g.
+/// a flange coming into contact between rescans) would show up here.
+///
+/// Away from the conformal stretches the two must agree exactly (no
+/// mismatch allowed). KNOWN LIMITATION, kept visible: S1002/UIC60 has
+/// near-conformal stretches (the tread near the 0.23 mm CLT jump, the 13 mm
+/// flange root against the 13 mm gauge corner) where the gap is flat and
+/// the set of local minima is ill-conditioned: warm-started and cold
+/// searches can then disagree on a zone until the next rescan. Those
+/// mismatches are counted separately and held to a regression pin (the
+/// number measured when this test was written, see `CONFORMAL_PIN`); it is
+/// not a pass mark for the method.
 #[test]
 fn warm_start_agrees_with_cold_search_except_in_conformal_stretches() {
-    let (m, worst) = march(SearchSettings::default(), false);
+    let warm = SearchSettings {
+        rescan_interval: 200,
+        ..SearchSettings::default()
+    };
+    let m = march(warm);
+    eprintln!("warm start: {m:?}");
+    // The warm path was taken: most searches tracked, few scanned.
     assert!(
-        m <= 80,
-        "{m} of 8002 wheel evaluations differ (measured 59), worst {worst:e} m"
+        m.tracked > m.searches / 2,
+        "only {} of {} searches tracked: the warm path was not exercised",
+        m.tracked,
+        m.searches
+    );
+    assert_eq!(
+        m.outside, 0,
+        "{} wheel evaluations outside the conformal stretches differ, first at {:?}",
+        m.outside, m.first_outside
+    );
+    assert!(
+        m.conformal <= CONFORMAL_PIN,
+        "{} of {} wheel evaluations in conformal stretches differ (regression pin {CONFORMAL_PIN}), worst {:e} m",
+        m.conformal,
+        m.evaluations,
+        m.worst
     );
     let on = SearchSettings {
         conformal_curvature: 1.0,
-        ..SearchSettings::default()
+        ..warm
     };
-    let (m_on, worst_on) = march(on, false);
-    eprintln!(
-        "defaults: {m} differ (worst {worst:e} m); conformal rescans: {m_on} (worst {worst_on:e} m)"
+    let m_on = march(on);
+    eprintln!("warm start with conformal rescans: {m_on:?}");
+    assert!(m_on.tracked > m_on.searches / 2);
+    assert_eq!(m_on.outside, 0, "first at {:?}", m_on.first_outside);
+    assert!(
+        m_on.conformal <= m.conformal,
+        "conformal rescans: {} mismatches, more than without ({})",
+        m_on.conformal,
+        m.conformal
     );
-    assert!(m_on <= m);
 }
 
-fn march(settings: SearchSettings, strict: bool) -> (usize, f64) {
+/// Regression pin (a measured number, not derived) of
+/// [`warm_start_agrees_with_cold_search_except_in_conformal_stretches`]:
+/// the mismatches in conformal stretches measured on 2026-12-18 with
+/// `rescan_interval = 200`: 55 of 8002 wheel evaluations (all right wheel
+/// but two; the odd zone up to 22.6 um deep of 30 um imposed; with
+/// `conformal_curvature = 1`: 27). `cargo test -p contact-elastic --release
+/// --test search warm_start -- --nocapture` prints them. A change of the
+/// search that makes the warm start disagree more fails here. For scale:
+/// with the pose-change rescans switched off (`rescan_distance` and
+/// `rescan_angle` 1) 110 evaluations outside the stretches differ.
+const CONFORMAL_PIN: usize = 55;
+
+/// Lateral offsets |y| of the conformal stretches of S1002/UIC60 (module
+/// docs of `search`; docs/assumptions.md "Conformal stretches"): the tread
+/// around the 0.23 mm CLT jump and the flange root up to the 6.26 mm jump,
+/// m. Measured mismatches lie at |y| 0.195-0.495 mm and 6.18-6.26 mm; the
+/// bands are those rounded outward to 0.05 mm and 0.1 mm.
+const CONFORMAL_Y: [(f64, f64); 2] = [(0.15e-3, 0.55e-3), (6.1e-3, 6.4e-3)];
+
+#[derive(Debug, Default)]
+struct MarchResult {
+    searches: u64,
+    tracked: u64,
+    evaluations: usize,
+    /// Wheel evaluations with differing zones in a conformal stretch.
+    conformal: usize,
+    /// Wheel evaluations with differing zones elsewhere.
+    outside: usize,
+    first_outside: Option<(f64, Side)>,
+    /// Deepest zone present in one result only, m.
+    worst: f64,
+}
+
+fn march(settings: SearchSettings) -> MarchResult {
     let pair = pair();
-    let mut mismatches = 0;
-    let mut worst: f64 = 0.0;
+    let mut r = MarchResult::default();
     let mut warm = ContactSearch::new(common::geometry(), settings).unwrap();
     let mut cold = ContactSearch::new(common::geometry(), SearchSettings::default()).unwrap();
     let rails = RailIrregularitySample::default();
     let (mut zw, mut zc) = (WheelsetZones::default(), WheelsetZones::default());
     let n = 4000;
     let mut hint = None;
-    let mut compared = 0;
     for i in 0..=n {
         let y = -0.010 + 0.020 * i as f64 / n as f64;
         let rigid = pair.solve_with_hint(y, hint.as_ref()).unwrap();
@@ -78,54 +137,41 @@ fn march(settings: SearchSettings, strict: bool) -> (usize, f64) {
         warm.search_in_place(&pose, &rails, &mut zw).unwrap();
         cold.search_cold_in_place(&pose, &rails, &mut zc).unwrap();
         for side in Side::BOTH {
+            r.evaluations += 1;
             let a: Vec<_> = zw.side(side).touching().collect();
             let b: Vec<_> = zc.side(side).touching().collect();
-            if !strict {
-                let same = a.len() == b.len()
-                    && a.iter()
-                        .zip(&b)
-                        .all(|(p, q)| (p.penetration - q.penetration).abs() < 1e-10);
-                if !same {
-                    mismatches += 1;
-                    // Penetration of the zones present in one result only.
-                    let only =
-                        |x: &[&contact_elastic::ContactGeometry],
-                         o: &[&contact_elastic::ContactGeometry]| {
-                            x.iter()
-                                .filter(|p| !o.iter().any(|q| (p.wheel_y - q.wheel_y).abs() < 1e-6))
-                                .map(|p| p.penetration)
-                                .fold(0.0, f64::max)
-                        };
-                    let odd = only(&a, &b).max(only(&b, &a));
-                    worst = worst.max(odd);
-                }
+            let same = a.len() == b.len()
+                && a.iter()
+                    .zip(&b)
+                    .all(|(p, q)| (p.penetration - q.penetration).abs() < 1e-10);
+            if same {
                 continue;
             }
-            assert_eq!(
-                a.len(),
-                b.len(),
-                "y = {y} {side:?}: warm {:?} vs cold {:?}",
-                a.iter().map(|z| z.wheel_y).collect::<Vec<_>>(),
-                b.iter().map(|z| z.wheel_y).collect::<Vec<_>>()
-            );
-            for (p, q) in a.iter().zip(&b) {
-                assert!(
-                    (p.penetration - q.penetration).abs() < 1e-10,
-                    "y = {y} {side:?}: penetration {} vs {}",
-                    p.penetration,
-                    q.penetration
-                );
-                compared += 1;
+            if CONFORMAL_Y
+                .iter()
+                .any(|&(lo, hi)| (lo..=hi).contains(&y.abs()))
+            {
+                r.conformal += 1;
+            } else {
+                r.outside += 1;
+                r.first_outside.get_or_insert((y, side));
             }
+            // Penetration of the zones present in one result only.
+            let only = |x: &[&contact_elastic::ContactGeometry],
+                        o: &[&contact_elastic::ContactGeometry]| {
+                x.iter()
+                    .filter(|p| !o.iter().any(|q| (p.wheel_y - q.wheel_y).abs() < 1e-6))
+                    .map(|p| p.penetration)
+                    .fold(0.0, f64::max)
+            };
+            r.worst = r.worst.max(only(&a, &b).max(only(&b, &a)));
         }
     }
     let c = warm.counters();
-    if strict {
-        assert!(compared > 2 * n);
-    }
+    r.searches = c.searches;
+    r.tracked = c.searches - c.coarse_scans;
     println!("warm: {c:?}\ncold: {:?}", cold.counters());
-    println!("{mismatches} mismatches, deepest zone found by only one search: {worst:e} m");
-    (mismatches, worst)
+    r
 }
 
 /// The penetration's partial derivatives (envelope theorem) and the normal
