@@ -257,16 +257,60 @@ fn online_source_finds_the_clt_jumps() {
     }
 }
 
+/// `write_profiles_csv_file` on S1002/UIC60, into a fresh temporary
+/// directory (unique per process and test), read back: every data row's
+/// f_k is the profile's value at its s_k (to the rounding of the 1e-6 mm
+/// the file prints).
+/// `railkec kec-profile` writes the same file for plotting.
 #[test]
-#[ignore]
-fn write_s1002_csv() {
+fn s1002_profiles_csv_round_trips() {
     let ws = wheelset(&EquivalentProfileOptions::default());
-    contact_kec::write_profiles_csv_file(
-        std::path::Path::new("/tmp/kec_s1002_uic60.csv"),
-        &ws,
-        0.05e-3,
-    )
-    .unwrap();
+    let dir = std::env::temp_dir().join(format!(
+        "railkec-s1002_profiles_csv_round_trips-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("kec_s1002_uic60.csv");
+    contact_kec::write_profiles_csv_file(&path, &ws, 0.05e-3).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut rows = [0usize; 2];
+    let mut worst = 0.0f64;
+    for line in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("side,"))
+    {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 13, "row {line}");
+        let (k, side) = match f[0] {
+            "left" => (0, Side::Left),
+            "right" => (1, Side::Right),
+            other => panic!("side {other} in row {line}"),
+        };
+        let s_mm: f64 = f[1].parse().unwrap();
+        let f_mm: f64 = f[2].parse().unwrap();
+        let df: f64 = f[4].parse().unwrap();
+        // Both columns are printed to 1e-6 mm: f_k to within 5e-7 mm, plus
+        // the slope times the 5e-7 mm rounding of s_k.
+        let e = (ws.profile(side).eval(s_mm * 1e-3).f * 1e3 - f_mm).abs();
+        worst = worst.max(e / (5e-7 * (1.0 + df.abs()) + 1e-12));
+        rows[k] += 1;
+    }
+    // 0.05 mm steps over each profile's s range (over 50 mm), plus the
+    // kink and zone points.
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        let (lo, hi) = ws.profile(side).s_range();
+        assert!(
+            rows[k] as f64 > (hi - lo) / 0.05e-3,
+            "{side}: {} rows for {:.1} mm",
+            rows[k],
+            (hi - lo) * 1e3
+        );
+    }
+    assert!(
+        worst <= 1.0,
+        "f_k differs from the profile by {worst} times the print rounding"
+    );
 }
 
 /// The Eq. 10 lookups interpolate neighbouring table normals linearly

@@ -553,15 +553,17 @@ mod tests {
         );
     }
 
+    /// The built-ins against the tabulations of the project's profile
+    /// generator (wheel-rail/tests/data, see its README): a second
+    /// implementation of the same formulas. A missing file fails.
     #[test]
-    fn shared_csvs_agree_if_present() {
-        for (file, prof) in [
-            ("/work/shared/profiles/s1002_wheel.csv", s1002()),
-            ("/work/shared/profiles/uic60_rail.csv", uic60()),
-        ] {
-            let Ok(text) = std::fs::read_to_string(file) else {
-                continue;
-            };
+    fn builtins_agree_with_the_tabulated_profiles() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        for (file, prof) in [("s1002_wheel.csv", s1002()), ("uic60_rail.csv", uic60())] {
+            let path = data.join(file);
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("reference data {}: {e}", path.display()));
+            let mut compared = 0;
             let mut worst = 0.0_f64;
             for line in text
                 .lines()
@@ -572,8 +574,10 @@ mod tests {
                 let z: f64 = it.next().unwrap().trim().parse().unwrap();
                 if prof.contains(y * 1e-3) {
                     worst = worst.max((zmm(&prof, y) - z).abs());
+                    compared += 1;
                 }
             }
+            assert!(compared > 2000, "{file}: only {compared} points compared");
             assert!(worst < 2e-4, "{file}: max deviation {worst} mm");
         }
     }

@@ -462,19 +462,20 @@ fn profile_too_short_is_an_error_not_a_panic() {
     }
 }
 
+/// The tabulated S1002 and UIC60 (wheel-rail/tests/data, copied from the
+/// project's profile generator, see its README) loaded from file give the
+/// same rigid contact as the built-in profiles. A missing file fails.
 #[test]
-fn shared_csv_files_give_the_same_contact_if_present() {
-    use std::path::Path;
+fn tabulated_profiles_give_the_same_contact_as_the_builtins() {
+    use std::path::PathBuf;
     use wheel_rail::io::{ProfileFileOptions, load_profile};
-    let (w, r) = (
-        Path::new("/work/shared/profiles/s1002_wheel.csv"),
-        Path::new("/work/shared/profiles/uic60_rail.csv"),
-    );
-    if !(w.exists() && r.exists()) {
-        return;
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let (w, r) = (data.join("s1002_wheel.csv"), data.join("uic60_rail.csv"));
+    for f in [&w, &r] {
+        assert!(f.is_file(), "reference data {} is missing", f.display());
     }
-    let wheel = load_profile(w, ProfileFileOptions::default()).unwrap();
-    let rail = load_profile(r, ProfileFileOptions::default()).unwrap();
+    let wheel = load_profile(&w, ProfileFileOptions::default()).unwrap();
+    let rail = load_profile(&r, ProfileFileOptions::default()).unwrap();
     let p = WheelRailPair::new(wheel, rail, PlacementParams::default()).unwrap();
     for y in [2e-3, 4e-3, 5.5e-3, 7e-3] {
         let a = p.solve(y).unwrap();
