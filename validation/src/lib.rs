@@ -51,8 +51,10 @@ pub fn column(csv: &Path, header: &str) -> Result<(Vec<f64>, Vec<f64>)> {
     Ok((t, v))
 }
 
-/// Peak-to-peak range of `v` over the last `window` seconds.
-pub fn range_last(t: &[f64], v: &[f64], window: f64) -> f64 {
+/// Peak-to-peak range of `v` over the last `window` seconds. Errors when
+/// the window holds no sample or a non-finite one (an empty or broken run
+/// must not pass a stationarity check).
+pub fn range_last(t: &[f64], v: &[f64], window: f64) -> Result<f64> {
     let t_end = t.last().copied().unwrap_or(0.0);
     let sel: Vec<f64> = t
         .iter()
@@ -60,7 +62,35 @@ pub fn range_last(t: &[f64], v: &[f64], window: f64) -> f64 {
         .filter(|(ti, _)| **ti >= t_end - window)
         .map(|(_, x)| *x)
         .collect();
+    if sel.is_empty() {
+        anyhow::bail!("no sample in the last {window} s (of {} samples)", t.len());
+    }
+    if let Some(x) = sel.iter().find(|x| !x.is_finite()) {
+        anyhow::bail!(
+            "non-finite value {x} among the {} samples of the last {window} s",
+            sel.len()
+        );
+    }
     let max = sel.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let min = sel.iter().copied().fold(f64::INFINITY, f64::min);
-    max - min
+    Ok(max - min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::range_last;
+
+    #[test]
+    fn range_last_of_an_empty_or_broken_window_is_an_error() {
+        let t = [0.0, 0.5, 1.0, 1.5, 2.0];
+        assert_eq!(
+            range_last(&t, &[9.0, 1.0, 2.0, 4.0, 3.0], 1.0).unwrap(),
+            2.0
+        );
+        assert!(range_last(&[], &[], 1.0).is_err());
+        assert!(range_last(&t, &[f64::NAN; 5], 1.0).is_err());
+        assert!(range_last(&t, &[1.0, 1.0, 1.0, f64::NAN, 1.0], 1.0).is_err());
+        // Fewer values than times: the window is empty.
+        assert!(range_last(&t, &[1.0, 2.0], 1.0).is_err());
+    }
 }

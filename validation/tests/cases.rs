@@ -48,7 +48,7 @@ fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
         "y = {y} mm is not between the root (5.0) and flank (6.26 mm) jumps"
     );
     let (t, yy) = column(&csv, "wheelset.y_mm").unwrap();
-    let r = range_last(&t, &yy, 1.0);
+    let r = range_last(&t, &yy, 1.0).expect("stationarity window");
     assert!(
         r < 0.05,
         "not stationary: y varies by {r:.4} mm over the last second"
@@ -73,7 +73,7 @@ fn bogie_r1000_kec_ordering_and_stationary() {
     );
     for b in ["front_wheelset", "rear_wheelset", "bogie_frame"] {
         let (t, v) = column(&csv, &format!("{b}.y_mm")).unwrap();
-        let r = range_last(&t, &v, 1.0);
+        let r = range_last(&t, &v, 1.0).expect("stationarity window");
         assert!(
             r < 0.1,
             "{b} not stationary: y varies by {r:.4} mm over the last second"
