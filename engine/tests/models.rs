@@ -931,8 +931,28 @@ fn force_elements_read_extras_and_accepted_reactions() {
     let lam0 = sys.accepted_reactions(c).to_vec();
     // Lateral balance: s_l = -y - roll (r0 + f(s_l)) (first equation).
     assert!((sl + 0.002 + sys.q()[3] * (0.46 + 2.0 * sl * sl)).abs() < 1e-12);
-    // Static wheelset on the knife edges: the vertical reactions carry its weight.
-    assert!(lam0.iter().all(|v| v.is_finite()));
+    // Wheelset at rest on the knife edges: the vertical reactions carry its
+    // weight. Rows 1 and 3 (the vertical ones) have dC/dz = 1, so with
+    // M qdd = Q - C_q^T lambda the vertical balance is
+    // m zdd = -m g - (lambda_1 + lambda_3); zdd is not zero (the wheelset
+    // starts off-centre and slides down the parabolas) but small.
+    let (m, g) = (1500.0, 9.81);
+    let zdd = sys.qddot()[sys.coordinate_index(w, engine::Coord::Z)];
+    let lift = -(lam0[1] + lam0[3]);
+    eprintln!(
+        "vertical reactions {lift} N, weight {} N, zdd {zdd} m/s^2",
+        m * g
+    );
+    assert!(
+        (lift - m * (g + zdd)).abs() < 1e-9 * m * g,
+        "vertical reactions {lift} N vs m (g + zdd) = {} N",
+        m * (g + zdd)
+    );
+    assert!(
+        (lift - m * g).abs() < 1e-3 * m * g,
+        "vertical reactions {lift} N do not carry the weight {} N",
+        m * g
+    );
     let mut dx = vec![0.0; sys.dim()];
     sys.rhs_in_place(0.0, &x0, &mut dx).unwrap();
     let s = seen.lock().unwrap();
