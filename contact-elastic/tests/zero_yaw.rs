@@ -180,8 +180,8 @@ fn second_zone_appears_at_the_clt_jump() {
     );
 }
 
-/// The resting wheelset on straight track: total vertical force equals the
-/// weight; with single-point contact each wheel penetrates
+/// The resting wheelset on straight track: the Hertz forces of the found
+/// penetrations (Table 3's k_h) carry the weight; with single-point contact each wheel penetrates
 /// delta = (W / (2 k_h cos(gamma)))^(2/3), i.e. (W/(2 k_h))^(2/3) up to the
 /// cosine of the tread contact angle (gamma = 24 mrad: 2e-4 relative).
 #[test]
@@ -195,7 +195,11 @@ fn resting_wheelset_carries_its_weight() {
     .unwrap()
     .solve(0.0)
     .unwrap();
-    for (law, points) in [(NormalLaw::ELASTIC_2, 1), (NormalLaw::ELASTIC_1, 2)] {
+    // Paper Table 3: k_h = 1e12 (type 2) and 1e10 N/m^1.5 (type 1).
+    for (law, points, table3_k_h) in [
+        (NormalLaw::ELASTIC_2, 1, 1e12),
+        (NormalLaw::ELASTIC_1, 2, 1e10),
+    ] {
         let mut c = common::contact(law, true);
         let z0 = 0.46 + rigid.pose.z - law.static_penetration(weight / 2.0);
         let (z, roll) = common::equilibrium(&mut c, 0.0, 0.0, weight, z0, 0.0);
@@ -209,11 +213,26 @@ fn resting_wheelset_carries_its_weight() {
         let r = *c
             .evaluate_in_place(&pose, &rails, &WheelsetMotion::default())
             .unwrap();
+        // Independent of the element's force assembly (the equilibrium above
+        // solved for its force.z): the Hertz law of Eq. 14 at rest, with
+        // Table 3's k_h typed here, from the penetrations and normals the
+        // search found, projected on the vertical, carries the weight.
+        let k_h = table3_k_h;
+        let hertz_z: f64 = r
+            .patches()
+            .map(|p| k_h * p.geometry.penetration.powf(1.5) * p.geometry.normal.z)
+            .sum();
         assert!(
-            (r.force.z / weight - 1.0).abs() < 1e-6,
-            "vertical force {} vs weight {weight}",
-            r.force.z
+            (hertz_z / weight - 1.0).abs() < 1e-6,
+            "Hertz law from the found penetrations: vertical {hertz_z} N vs weight {weight} N"
         );
+        for p in r.patches() {
+            assert!(
+                (p.normal_force / (k_h * p.geometry.penetration.powf(1.5)) - 1.0).abs() < 1e-12,
+                "patch normal force {} vs k_h delta^1.5",
+                p.normal_force
+            );
+        }
         assert!(
             r.force.y.abs() < 1e-6 * weight,
             "symmetric: no lateral force"
