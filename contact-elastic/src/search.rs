@@ -923,9 +923,12 @@ impl ContactSearch {
                 } else {
                     (0.0, -j1u / j1v)
                 };
+                // phi = F2 / |n|, and |n| varies with the rail point:
+                // d|n|/dv = n . dn/dv / |n| (zero effect at phi = 0 only).
                 let nrm = nr.norm();
                 let phi = w.p_y.dot(&nr) / nrm;
-                let dphi = (j2u + j2t * dtdu + j2v * dvdu) / nrm;
+                let dnrm_dv = nr.dot(&nn) / nrm;
+                let dphi = (j2u + j2t * dtdu + j2v * dvdu - phi * dnrm_dv * dvdu) / nrm;
                 return Some((th, v, w, r, phi, dphi));
             }
             th -= dth;
@@ -1101,6 +1104,13 @@ mod jacobian_tests {
         [d.dot(&t), w.p_y.dot(&nr), w.p_t.dot(&nr)]
     }
 
+    /// The solver's own derivatives against finite differences: at wheel
+    /// parameters `u` around found zones (and off them, where phi != 0),
+    /// [`ContactSearch::at_u`] (the inner Newton on F1 = F3 = 0 with the
+    /// exact Jacobian) returns a point where F1 and F3 of the module docs
+    /// (evaluated here by `residual`) vanish, `phi = F2 / |n|`, and the total
+    /// derivative `dphi/du` it builds from its 3x3 Jacobian (the outer
+    /// Newton's slope) matches a central difference of its own `phi`.
     #[test]
     fn newton_jacobian_matches_finite_differences() {
         let g = ElasticGeometry::new(
@@ -1109,50 +1119,65 @@ mod jacobian_tests {
             PlacementParams::default(),
         )
         .unwrap();
-        let pose = WheelsetPose3d {
-            y: 0.006,
-            z: 0.4601,
-            roll: 0.002,
-            yaw: 0.01,
-        };
-        let f = PoseFrame::new(&pose);
-        for side in Side::BOTH {
-            for x in [
-                [-0.038, 0.02, -0.0348],
-                [0.003, -0.01, 0.0002],
-                [-0.02, 0.05, -0.02],
-            ] {
-                let sg = side.sign();
-                let rails = RailIrregularitySample::default();
-                let (mut h1, mut h2) = (0, 0);
-                let w = g.wheel_eval(side, &f, x[0], x[1], &mut h1);
-                let r = g.rail_eval(side, &rails, x[2], &mut h2);
-                let d = Vector3::new(0.0, w.p.y - r.q[0], w.p.z - r.q[1]);
-                let t = Vector3::new(0.0, r.t[0], r.t[1]);
-                let tt = Vector3::new(0.0, r.tt[0], r.tt[1]);
-                let nr = Vector3::new(0.0, -sg * r.t[1], sg * r.t[0]);
-                let nn = Vector3::new(0.0, -sg * r.tt[1], sg * r.tt[0]);
-                let j = [
-                    [w.p_y.dot(&t), w.p_t.dot(&t), -t.dot(&t) + d.dot(&tt)],
-                    [w.p_yy.dot(&nr), w.p_yt.dot(&nr), w.p_y.dot(&nn)],
-                    [w.p_yt.dot(&nr), w.p_tt.dot(&nr), w.p_t.dot(&nn)],
-                ];
-                for k in 0..3 {
-                    let h = 1e-7;
-                    let (mut a, mut b) = (x, x);
-                    a[k] += h;
-                    b[k] -= h;
-                    let (fa, fb) = (residual(&g, side, &f, a), residual(&g, side, &f, b));
-                    for i in 0..3 {
-                        let num = (fa[i] - fb[i]) / (2.0 * h);
+        let rails = RailIrregularitySample::default();
+        let mut search = ContactSearch::new(g.clone(), SearchSettings::default()).unwrap();
+        let mut checked = 0;
+        for pose in [
+            WheelsetPose3d {
+                y: 0.006,
+                z: 0.4601,
+                roll: 0.002,
+                yaw: 0.01,
+            },
+            WheelsetPose3d {
+                y: -0.003,
+                z: 0.46,
+                roll: -0.001,
+                yaw: -0.02,
+            },
+        ] {
+            let f = PoseFrame::new(&pose);
+            let mut zones = WheelsetZones::default();
+            search
+                .search_cold_in_place(&pose, &rails, &mut zones)
+                .unwrap();
+            for side in Side::BOTH {
+                for z in zones.side(side).all() {
+                    for du in [0.0, 4e-4, -4e-4, 1.5e-3] {
+                        let u = z.wheel_y + du;
+                        let mut hints = (g.wheel().locate(u), g.rail().locate(z.rail_y));
+                        let Some((th, v, _, _, phi, dphi)) =
+                            search.at_u(side, &f, &rails, u, z.theta, z.rail_y, &mut hints)
+                        else {
+                            continue;
+                        };
+                        let res = residual(&g, side, &f, [u, th, v]);
                         assert!(
-                            (num - j[i][k]).abs() < 1e-5 * (1.0 + num.abs()),
-                            "{side:?} x = {x:?}: J[{i}][{k}] = {} vs {num}",
-                            j[i][k]
+                            res[0].abs() < 1e-12 && res[2].abs() < 1e-10,
+                            "{side:?} u = {u}: F1, F3 = {res:?} at the solved point"
                         );
+                        let (mut h2, sg) = (0, side.sign());
+                        let r = g.rail_eval(side, &rails, v, &mut h2);
+                        let nrm = Vector3::new(0.0, -sg * r.t[1], sg * r.t[0]).norm();
+                        assert!((phi - res[1] / nrm).abs() < 1e-12, "phi {phi} vs F2/|n|");
+                        let h = 1e-6;
+                        let mut at = |x: f64| {
+                            let mut hints = (g.wheel().locate(x), g.rail().locate(v));
+                            search
+                                .at_u(side, &f, &rails, x, th, v, &mut hints)
+                                .expect("at_u next to a solved point")
+                                .4
+                        };
+                        let num = (at(u + h) - at(u - h)) / (2.0 * h);
+                        assert!(
+                            (num - dphi).abs() < 1e-5 * (1.0 + num.abs()),
+                            "{side:?} u = {u}: dphi/du {dphi} vs {num}"
+                        );
+                        checked += 1;
                     }
                 }
             }
         }
+        assert!(checked >= 12, "only {checked} points checked");
     }
 }
