@@ -24,20 +24,51 @@ fn env_f64(name: &str, default: f64) -> f64 {
 }
 
 fn run(t_end: f64) -> (f64, f64, engine::SimulationResult) {
-    run_on(t_end, std::env::var("ELASTIC_STRAIGHT").is_ok())
+    let straight = std::env::var("ELASTIC_STRAIGHT").is_ok();
+    let layout = if straight {
+        Layout::Straight
+    } else {
+        Layout::Curve { tangent: 5.0 }
+    };
+    let tol = (env_f64("ELASTIC_RTOL", 1e-4), env_f64("ELASTIC_ATOL", 1e-7));
+    run_layout(t_end, layout, tol)
 }
 
 fn run_on(t_end: f64, straight: bool) -> (f64, f64, engine::SimulationResult) {
-    let track = if straight {
-        TrackBuilder::new().tangent(400.0).build().unwrap()
+    let layout = if straight {
+        Layout::Straight
     } else {
-        TrackBuilder::new()
-            .tangent(5.0)
+        Layout::Curve { tangent: 5.0 }
+    };
+    run_layout(t_end, layout, (1e-4, 1e-7))
+}
+
+/// Track layouts of these runs.
+#[derive(Debug, Clone, Copy)]
+enum Layout {
+    /// 400 m tangent, the wheelset starting at y = 2 mm.
+    Straight,
+    /// `tangent` m, a 10 m transition and a 400 m left curve R = 100 m, the
+    /// wheelset starting centred.
+    Curve { tangent: f64 },
+}
+
+/// The run with `(rtol, atol)`; a failed integration panics.
+fn run_layout(
+    t_end: f64,
+    layout: Layout,
+    (rtol, atol): (f64, f64),
+) -> (f64, f64, engine::SimulationResult) {
+    let track = match layout {
+        Layout::Straight => TrackBuilder::new().tangent(400.0).build().unwrap(),
+        Layout::Curve { tangent } => TrackBuilder::new()
+            .tangent(tangent)
             .transition(10.0, 100.0, CurveDirection::Left, 0.0)
             .curve(400.0, 100.0, CurveDirection::Left, 0.0)
             .build()
-            .unwrap()
+            .unwrap(),
     };
+    let straight = matches!(layout, Layout::Straight);
     let y0 = if straight { 0.002 } else { 0.0 };
     let rigid = WheelRailPair::new(
         builtin::s1002(),
@@ -81,8 +112,8 @@ fn run_on(t_end: f64, straight: bool) -> (f64, f64, engine::SimulationResult) {
     let opts = SimulationOptions {
         solver: SolverChoice::Ndf,
         solver_options: SolverOptions {
-            rtol: env_f64("ELASTIC_RTOL", 1e-4),
-            atol: Tolerance::Scalar(env_f64("ELASTIC_ATOL", 1e-7)),
+            rtol,
+            atol: Tolerance::Scalar(atol),
             max_step: 5e-4,
             ..SolverOptions::default()
         },
@@ -136,16 +167,18 @@ fn wheelset_integrates_into_the_curve() {
     assert!(y.is_finite() && y.abs() < 0.02);
 }
 
-/// The R = 100 m case of scenarios/wheelset_r100.toml with elastic-1
-/// (ignored: 2 s wall). With the default full scan at every search the run
+/// The R = 100 m case of scenarios/wheelset_r100.toml with elastic-1, on a
+/// 5 m tangent instead of 20 m (the curve starts at 1.5 s; ignored: about
+/// 6 s wall for 8 s). With the default full scan at every search the run
 /// is deterministic (the same for output intervals 0.01 and 0.002 s) and
-/// does not settle: it bounces on the outer flange root (y -5.6 to -6.9 mm)
-/// while the yaw drifts outward to -27..-42 mrad by 3-6 s with the outer
-/// Y/Q at 1.4-1.65 (above Nadal's 1.34), and the flange climbs after about
-/// 6 s (elastic-2: 4.5 s), because the real profiles give no yaw balance
-/// where the lateral forces balance (tests/kec_pose.rs,
+/// does not settle: it bounces on the outer flange root (y -5.5 to -6.3 mm
+/// until 4.25 s) while the yaw drifts outward (-11.4 mrad at 2 s, -46 mrad
+/// at 4 s), and the flange climbs between 5.25 and 5.5 s (y -3.3 -> -31.5
+/// mm; measured 2026-12-18 with `ELASTIC_T_END=8`), because the real
+/// profiles give no yaw balance where the lateral forces balance (tests/kec_pose.rs,
 /// docs/assumptions.md). The KEC settles at y = -5.52 mm on its equivalent
-/// profile. Environment switches: `ELASTIC_LAW=2`, `ELASTIC_STRAIGHT=1`
+/// profile. `elastic_r100_run_drifts_outward_and_climbs` asserts this
+/// behaviour in CI on the scenario's own layout. Environment switches: `ELASTIC_LAW=2`, `ELASTIC_STRAIGHT=1`
 /// (straight track from y = 2 mm), `ELASTIC_NOCREEP=1` (normal forces only),
 /// `ELASTIC_MERGE=1` (merge connected zones), `ELASTIC_WARM=1` (warm-started
 /// search, history-dependent), `ELASTIC_OUTPUT_INTERVAL`, `ELASTIC_RTOL`,
@@ -204,7 +237,7 @@ fn wheelset_r100_steady_state_and_timing() {
         );
     }
     eprintln!(
-        "t = 6 s: y = {:.3} mm, yaw = {:.3} mrad, wall {:.2} s, {:?}",
+        "end: y = {:.3} mm, yaw = {:.3} mrad, wall {:.2} s, {:?}",
         y * 1e3,
         yaw * 1e3,
         res.wall_time,
@@ -214,4 +247,127 @@ fn wheelset_r100_steady_state_and_timing() {
         let n = sys.num_coordinates();
         eprintln!("{n} coordinates; engine {:?}", res.engine_stats);
     }
+}
+
+/// Least-squares slope of `v` against `t` over `t0 <= t <= t1`.
+fn slope(t: &[f64], v: &[f64], t0: f64, t1: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(v)
+        .filter(|(ti, _)| **ti >= t0 && **ti <= t1)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    assert!(pts.len() > 10, "{} samples in {t0}..{t1} s", pts.len());
+    let n = pts.len() as f64;
+    let (mt, mv) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - mv)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    sxy / sxx
+}
+
+/// The elastic R = 100 m behaviour that README.md and docs/assumptions.md
+/// state, on the layout and integrator tolerances of
+/// scenarios/wheelset_r100.toml (20 m tangent, 10 m transition, R = 100 m
+/// left, 10 m/s; NDF rtol 1e-3, atol 1e-6; the curve starts at t = 3 s):
+/// on the outer flange root the wheelset's yaw relative to the track drifts
+/// outward (negative) at about 16 mrad/s, the yaw rate at which the yaw
+/// moment balances (tests/steady_curving.rs computes it); and the flange
+/// climbs (|y| beyond 25 mm, the scenario's derailment limit) at about
+/// 6.8 s, after the yaw has passed -50 mrad (no steady balance exists beyond
+/// -55 mrad, docs/assumptions.md).
+#[test]
+fn elastic_r100_run_drifts_outward_and_climbs() {
+    let (_, _, res) = run_layout(7.2, Layout::Curve { tangent: 20.0 }, (1e-3, 1e-6));
+    let ts = &res.series;
+    let nq = ts.coordinate_names.len();
+    let y: Vec<f64> = (0..ts.len()).map(|k| ts.q[k * nq + 1]).collect();
+    let yaw: Vec<f64> = (0..ts.len()).map(|k| ts.q[k * nq + 5]).collect();
+    for k in (0..ts.len()).step_by(25) {
+        eprintln!(
+            "t = {:.2} s: y = {:.3} mm, yaw = {:.3} mrad",
+            ts.t[k],
+            y[k] * 1e3,
+            yaw[k] * 1e3
+        );
+    }
+    // The drift on the root (the curve starts at 3 s): about -16 mrad/s
+    // (docs/assumptions.md: -16 to -18 mrad/s; measured -17.4 on 2026-12-18),
+    // with y on the outer flange root meanwhile.
+    let rate = slope(&ts.t, &yaw, 3.5, 5.5);
+    let on_root =
+        ts.t.iter()
+            .zip(&y)
+            .filter(|(t, _)| **t >= 3.5 && **t <= 5.5)
+            .all(|(_, y)| (-6.5e-3..=-5.5e-3).contains(y));
+    // Where the yaw passes -15 mrad: the local drift (+-0.25 s) and mean y
+    // against the pins that steady_curving.rs compares with the balance.
+    let k15 = yaw
+        .iter()
+        .position(|v| *v < -15e-3)
+        .expect("yaw reaches -15 mrad");
+    let t15 = ts.t[k15];
+    let rate15 = slope(&ts.t, &yaw, t15 - 0.25, t15 + 0.25);
+    let window: Vec<f64> =
+        ts.t.iter()
+            .zip(&y)
+            .filter(|(t, _)| (**t - t15).abs() <= 0.25)
+            .map(|(_, y)| *y)
+            .collect();
+    let y15 = window.iter().sum::<f64>() / window.len() as f64;
+    let climb =
+        ts.t.iter()
+            .zip(&y)
+            .find(|(_, y)| y.abs() > 0.025)
+            .map(|(t, _)| *t);
+    let min_yaw =
+        ts.t.iter()
+            .zip(&yaw)
+            .filter(|(t, _)| climb.is_none_or(|c| **t < c))
+            .map(|(_, v)| *v)
+            .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "yaw drift {:.2} mrad/s over 3.5-5.5 s; at yaw -15 mrad (t = {t15} s) {:.2} mrad/s, y {:.4} mm; \
+         |y| > 25 mm at {climb:?} s after yaw down to {:.1} mrad; wall {:.2} s",
+        rate * 1e3,
+        rate15 * 1e3,
+        y15 * 1e3,
+        min_yaw * 1e3,
+        res.wall_time
+    );
+    assert!(
+        (-19e-3..=-13e-3).contains(&rate),
+        "yaw drift {:.2} mrad/s over 3.5-5.5 s, not about -16",
+        rate * 1e3
+    );
+    assert!(
+        on_root,
+        "y leaves the flange root (-6.5..-5.5 mm) in 3.5-5.5 s"
+    );
+    let (tol_rate, tol_y) = common::R100_ELASTIC_PIN_TOL;
+    assert!(
+        (rate15 - common::R100_ELASTIC_DRIFT_AT_15_MRAD).abs() < tol_rate
+            && (y15 - common::R100_ELASTIC_Y_AT_15_MRAD).abs() < tol_y,
+        "at yaw -15 mrad: drift {:.2} mrad/s, y {:.4} mm (pins {:.2}, {:.4})",
+        rate15 * 1e3,
+        y15 * 1e3,
+        common::R100_ELASTIC_DRIFT_AT_15_MRAD * 1e3,
+        common::R100_ELASTIC_Y_AT_15_MRAD * 1e3
+    );
+    // The climb: measured 7.04 s here and 6.84 s with `railkec run
+    // scenarios/wheelset_r100.toml --contact elastic-1` (its quasi-static
+    // start and output evaluations change the path after about 3.5 s,
+    // docs/assumptions.md); the band is 6.4-7.2 s.
+    let climb = climb.expect("the flange climbs (|y| > 25 mm) by 7.2 s");
+    assert!(
+        (6.4..=7.2).contains(&climb),
+        "|y| > 25 mm at {climb} s, not about 6.8 s"
+    );
+    assert!(
+        min_yaw < -55e-3,
+        "the yaw before the climb reached only {:.1} mrad",
+        min_yaw * 1e3
+    );
 }

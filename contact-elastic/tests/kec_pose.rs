@@ -19,11 +19,19 @@ use wheel_rail::planar::WheelRailPair;
 const V: f64 = common::R100_SPEED;
 const RADIUS: f64 = common::R100_RADIUS;
 const MASS: f64 = common::R100_MASS;
-/// The KEC run's stationary state (t = 20..32 s of `railkec run
-/// scenarios/wheelset_r100.toml`): y, yaw, pitch rate.
+/// Pose copied from a run (an input of these tests, not an expected
+/// value): the KEC's stationary lateral offset in `railkec run
+/// scenarios/wheelset_r100.toml` (summary `final.wheelset.y_mm` = -5.523889
+/// with main 7d96fd5, 2026-12-18; contact-kec/tests/wheelset_r100.rs checks
+/// that the KEC settles between the root and flank jumps). The elastic
+/// contact is examined at this pose; the conclusions below hold over the
+/// whole root branch (`yaw_moment_turns_the_nose_outward...`), so a KEC
+/// change that moves the run's y by a few um leaves them valid.
 const KEC_Y: f64 = -5.524e-3;
+/// The same run's stationary yaw (`final.wheelset.yaw_mrad` = 0.061999), rad.
 const KEC_YAW: f64 = 0.062e-3;
-const KEC_PITCH_RATE: f64 = 21.5857;
+/// Start of the secant on the free-rolling pitch rate: V / r0, rad/s.
+const PITCH_RATE_START: f64 = V / 0.46;
 
 /// Steady curving motion: spin `pitch_rate` about the rolled, yawed axle
 /// plus the yaw rate V/R of the track frame.
@@ -67,8 +75,8 @@ fn steady(
             .unwrap();
         r.torque.dot(&axle)
     };
-    // Secant on the pitch rate from the KEC's value.
-    let (mut w0, mut w1) = (KEC_PITCH_RATE, KEC_PITCH_RATE + 1e-3);
+    // Secant on the pitch rate from the nominal V / r0.
+    let (mut w0, mut w1) = (PITCH_RATE_START, PITCH_RATE_START + 1e-3);
     let (mut m0, mut m1) = (my(w0), my(w1));
     for _ in 0..40 {
         if m1.abs() < 1e-3 || m1 == m0 {
@@ -78,6 +86,10 @@ fn steady(
         (w0, m0) = (w1, m1);
         w1 = w2;
         m1 = my(w1);
+    }
+    if m1.abs() >= 1e-3 {
+        // No free-rolling pitch rate found: not a steady pose.
+        return None;
     }
     let r = c
         .evaluate_in_place(&pose, &rails, &motion(roll, yaw, w1))
@@ -122,7 +134,8 @@ fn steady(
 /// at -29.6 mm, r = 463.8 mm), whose rolling-radius difference (4.0 mm) is
 /// far below the 2 b r0 / R = 6.9 mm that pure rolling on R = 100 m needs;
 /// the outer wheel then slips (xi ~ +3e-3 at free rolling), and
-/// the longitudinal creep forces give a yaw moment of about -1.3 kN m
+/// the longitudinal creep forces give a yaw moment of about -2.0 kN m
+/// (measured -2027 N m on 2026-12-18; asserted below -1 kN m)
 /// turning the nose outward. The KEC's contact points at that y are on its
 /// equivalent profile (right wheel -34.4 / -38.4 mm), not on the real one.
 #[test]
@@ -166,7 +179,7 @@ fn kec_stationary_pose_has_the_rigid_rolling_radius_deficit() {
     );
     assert!(
         s.torque.z < -1.0e3,
-        "yaw moment {:.0} N m (expected about -1.3 kN m, nose outward)",
+        "yaw moment {:.0} N m (expected about -2.0 kN m, nose outward)",
         s.torque.z
     );
     eprintln!(

@@ -47,8 +47,8 @@
 //! longitudinal creep force's share of mu N, but does not cross it: the
 //! flank's rolling radius (472-476 mm) and lead do not make up for the
 //! rolling-radius deficit of the real profiles (tests/kec_pose.rs). With the
-//! yaw rate 16 mrad/s below V/R the moment at yaw -15 mrad vanishes (+1 N m)
-//! at y = -6.199 mm: the runs' state (`the_runs_yaw_drift_...`).
+//! yaw rate 15.9 mrad/s below V/R the moment at yaw -15 mrad vanishes
+//! at y = -6.199 mm: the runs' state (`the_runs_yaw_drift_...`, computed).
 
 mod common;
 
@@ -381,12 +381,13 @@ fn no_steady_curving_state_yaw_moment_stays_negative_under_lateral_balance() {
 }
 
 /// What the runs do instead: the yaw moment vanishes on the lateral balance
-/// when the absolute yaw rate is about 16 mrad/s below V/R, so the yaw
-/// relative to the track ramps at that rate while y stays on the flange
-/// root; at yaw -15 mrad, y = -6.20 mm, yaw rate 0.084 rad/s, the moment is
-/// +1 N m (the elastic-1 run: y = -6.2 mm, yaw -15.5 mrad at t = 3.75 s,
-/// ramp -16 to -18 mrad/s, the same with elastic-2, max_step 1e-4 s or
-/// rtol 1e-5).
+/// when the absolute yaw rate is below V/R by a deficit computed here
+/// (secant on the deficit, lateral balance bisected at each; 15.91 mrad/s
+/// at yaw -15 mrad, y = -6.199 mm, on 2026-12-18), so the yaw relative to
+/// the track ramps at that rate while y stays on the flange root. The
+/// elastic-1 run (curve_run.rs, scenario layout) passes yaw -15 mrad at
+/// 3.73 s drifting at -16.14 mrad/s at y = -6.193 mm: the pins in
+/// tests/common, which this test and the run's test are both held to.
 #[test]
 fn the_runs_yaw_drift_is_the_yaw_rate_that_balances_the_yaw_moment() {
     let mut c = common::contact(NormalLaw::ELASTIC_1, true);
@@ -397,14 +398,38 @@ fn the_runs_yaw_drift_is_the_yaw_rate_that_balances_the_yaw_moment() {
         roots[0].clone()
     };
     let steady = at(&mut c, OMEGA);
-    let drifting = at(&mut c, OMEGA - 0.016);
-    eprintln!("{}\n{}", steady.describe(), drifting.describe());
+    eprintln!("{}", steady.describe());
     assert!(steady.torque.z < -100.0, "{}", steady.describe());
-    assert!(drifting.torque.z.abs() < 30.0, "{}", drifting.describe());
+    // Secant on the yaw-rate deficit d (absolute yaw rate V/R - d) for a
+    // zero yaw moment at the lateral balance.
+    let (mut d0, mut d1) = (0.0, 0.02);
+    let (mut m0, mut m1) = (steady.torque.z, at(&mut c, OMEGA - d1).torque.z);
+    for _ in 0..20 {
+        if m1.abs() < 1.0 {
+            break;
+        }
+        let d2 = d1 - m1 * (d1 - d0) / (m1 - m0);
+        (d0, m0) = (d1, m1);
+        d1 = d2;
+        m1 = at(&mut c, OMEGA - d1).torque.z;
+    }
+    let drifting = at(&mut c, OMEGA - d1);
+    eprintln!("deficit {:.3} mrad/s: {}", d1 * 1e3, drifting.describe());
+    assert!(drifting.torque.z.abs() < 1.0, "{}", drifting.describe());
+    // The run: the same drift and lateral offset where its yaw passes
+    // -15 mrad (pins measured by curve_run.rs, which checks the run).
+    let (tol_rate, tol_y) = common::R100_ELASTIC_PIN_TOL;
     assert!(
-        (drifting.y + 6.2e-3).abs() < 0.05e-3,
-        "{}",
-        drifting.describe()
+        (-d1 - common::R100_ELASTIC_DRIFT_AT_15_MRAD).abs() < tol_rate,
+        "balancing yaw rate {:.2} mrad/s relative to the track, the run's {:.2}",
+        -d1 * 1e3,
+        common::R100_ELASTIC_DRIFT_AT_15_MRAD * 1e3
+    );
+    assert!(
+        (drifting.y - common::R100_ELASTIC_Y_AT_15_MRAD).abs() < tol_y,
+        "balance at y = {:.4} mm, the run at {:.4} mm",
+        drifting.y * 1e3,
+        common::R100_ELASTIC_Y_AT_15_MRAD * 1e3
     );
 }
 

@@ -102,3 +102,17 @@ pub fn try_equilibrium(
     }
     None
 }
+
+/// Regression pin of the elastic-1 R = 100 m run (`curve_run.rs`,
+/// `elastic_r100_run_drifts_outward_and_climbs`, the layout and tolerances
+/// of scenarios/wheelset_r100.toml), measured on 2026-12-18 where its yaw
+/// passes -15 mrad (t = 3.73 s): yaw rate relative to the track over
+/// +-0.25 s, -16.14 mrad/s; rad/s. `steady_curving.rs` checks that this is
+/// the yaw-rate deficit at which the yaw moment balances on the lateral
+/// balance at yaw -15 mrad (computed there: 15.91 mrad/s).
+pub const R100_ELASTIC_DRIFT_AT_15_MRAD: f64 = -16.1e-3;
+/// The same run's mean lateral offset over that +-0.25 s (-6.193 mm); the
+/// computed balance sits at -6.199 mm; m.
+pub const R100_ELASTIC_Y_AT_15_MRAD: f64 = -6.19e-3;
+/// Tolerances of the two comparisons with these pins: 1 mrad/s, 0.05 mm.
+pub const R100_ELASTIC_PIN_TOL: (f64, f64) = (1e-3, 0.05e-3);
