@@ -5,32 +5,13 @@
 //! solves).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use engine::test_models::small_vehicle;
 use engine::{System, SystemBuilder};
 use integrators::OdeProblem;
 use std::hint::black_box;
 use wheel_rail::track::{CurveDirection, TrackBuilder};
 
 fn fleet(n: usize) -> (System, Vec<f64>) {
-    let track = TrackBuilder::new()
-        .tangent(50.0)
-        .transition(80.0, 500.0, CurveDirection::Left, 0.1)
-        .curve(2000.0, 500.0, CurveDirection::Left, 0.1)
-        .build()
-        .unwrap();
-    let mut b = SystemBuilder::new(track);
-    for k in 0..n {
-        // Spread over tangent, transition and curve.
-        small_vehicle(&mut b, 20.0 + 12.0 * k as f64, 20.0, &format!("car{k}"));
-    }
-    let mut sys = b.build().unwrap();
-    let mut x = sys.initial_state(0.0).unwrap();
-    // Some motion in every coordinate.
-    let ns = x.len() / 2;
-    for (i, v) in x.iter_mut().enumerate() {
-        *v += if i < ns { 1e-3 } else { 1e-2 } * ((i % 7) as f64 - 3.0);
-    }
-    (sys, x)
+    railkec_benches::small_vehicle_fleet(n)
 }
 
 fn bench(c: &mut Criterion) {
