@@ -36,7 +36,7 @@ fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
         "y = {y} mm is not between the root (5.0) and flank (6.26 mm) jumps"
     );
     let (t, yy) = coordinate(&r, "wheelset.y").unwrap();
-    let range = range_last(&t, &yy, 1.0) * 1e3;
+    let range = range_last(&t, &yy, 1.0).expect("stationarity window") * 1e3;
     assert!(
         range < 0.05,
         "not stationary: y varies by {range:.4} mm over the last second"
@@ -60,7 +60,7 @@ fn bogie_r1000_kec_ordering_and_stationary() {
     );
     for b in ["front_wheelset", "rear_wheelset", "bogie_frame"] {
         let (t, v) = coordinate(&r, &format!("{b}.y")).unwrap();
-        let range = range_last(&t, &v, 1.0) * 1e3;
+        let range = range_last(&t, &v, 1.0).expect("stationarity window") * 1e3;
         assert!(
             range < 0.1,
             "{b} not stationary: y varies by {range:.4} mm over the last second"
