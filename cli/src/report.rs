@@ -156,6 +156,8 @@ pub fn summary_json(sm: &RunSummary) -> Value {
                 "fy_kn": r(w.fy * 1e-3),
                 "wheel_y_mm": r(w.wheel_y * 1e3),
                 "flange_wheel_y_mm": r(w.flange_wheel_y * 1e3),
+                "y_kn": r(w.lateral * 1e-3),
+                "q_kn": r(w.vertical * 1e-3),
                 "y_over_q": r(w.y_over_q),
                 "y_over_q_max": r(w.y_over_q_max),
                 "tgamma_n": r(w.tgamma),
@@ -203,6 +205,7 @@ pub fn summary_json(sm: &RunSummary) -> Value {
         "final": fin,
         "wheels": wheels,
         "moment_error_pct": moment_error_pct,
+        "track_shifting_kn": sm.track_shifting.iter().map(|(n, y)| (n.clone(), r(y * 1e-3))).collect::<Map<String, Value>>(),
         "nadal_limit": r(sm.nadal_limit),
     })
 }

@@ -358,3 +358,101 @@ pub fn cost_checks(runs: &[CaseResult]) -> Vec<Check> {
         },
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vehicle::{BodySummary, FinalState, RunStats, WheelSummary};
+
+    fn wheel(ws: &str, side: Side, tread: f64, flange: f64) -> WheelSummary {
+        WheelSummary {
+            wheelset: ws.into(),
+            side,
+            normal: tread + flange,
+            tread_normal: tread,
+            flange_normal: flange,
+            fx: 0.0,
+            fy: 0.0,
+            wheel_y: 0.0,
+            flange_wheel_y: f64::NAN,
+            lateral: 0.0,
+            vertical: tread + flange,
+            y_over_q: 0.0,
+            y_over_q_max: 0.0,
+            tgamma: 0.0,
+        }
+    }
+
+    fn summary(contact: &str, y_mm: f64, right: (f64, f64), completed: bool) -> CaseResult {
+        CaseResult {
+            contact: contact.into(),
+            summary: Some(RunSummary {
+                vehicle: "wheelset_r100".into(),
+                contact: contact.into(),
+                simulated: 12.0,
+                completed,
+                failure: (!completed).then(|| "stopped".into()),
+                final_state: FinalState::StationaryMean { window: 1.0 },
+                stats: RunStats::default(),
+                bodies: vec![BodySummary {
+                    name: "wheelset".into(),
+                    y: y_mm * 1e-3,
+                    z: 0.0,
+                    roll: 0.0,
+                    yaw: 0.0,
+                }],
+                wheels: vec![
+                    wheel("wheelset", Side::Left, 3.4e3, 0.0),
+                    wheel("wheelset", Side::Right, right.0, right.1),
+                ],
+                moment_error: vec![("wheelset".into(), 0.0003)],
+                track_shifting: vec![("wheelset".into(), 1.1e3)],
+                nadal_limit: 1.34,
+            }),
+            error: None,
+        }
+    }
+
+    /// Zones of the outer wheel at -3.55..-4.99 mm (jump at -4.99 mm).
+    const ZONES: [(f64, f64, f64); 1] = [(-4.99e-3, -4.99e-3, -3.55e-3)];
+
+    fn verdict_of<'a>(checks: &'a [Check], what: &str) -> &'a Check {
+        checks
+            .iter()
+            .find(|c| c.what.contains(what))
+            .unwrap_or_else(|| panic!("no check '{what}'"))
+    }
+
+    #[test]
+    fn a_state_that_satisfies_the_paper_holds() {
+        let c = wheelset_checks(&[summary("kec", -4.2, (8.2e3, 1.1e3), true)], &ZONES);
+        assert_eq!(verdict_of(&c, "two-point contact").holds, Some(true));
+        assert_eq!(verdict_of(&c, "regularised zone").holds, Some(true));
+        assert_eq!(verdict_of(&c, "moment error").holds, Some(true));
+    }
+
+    /// Each verdict can be missed, and the report's word for it is MISSED.
+    #[test]
+    fn states_that_contradict_the_paper_are_missed() {
+        // Outside every zone (the -5.52 mm of a state past the jump), single
+        // point on the outer wheel.
+        let c = wheelset_checks(&[summary("kec", -5.52, (9.2e3, 0.0), true)], &ZONES);
+        for what in ["two-point contact", "regularised zone"] {
+            let ch = verdict_of(&c, what);
+            assert_eq!(ch.holds, Some(false), "{what}: {ch:?}");
+            assert_eq!(verdict(ch.holds), "**MISSED**");
+        }
+        // A run that stopped cannot hold, whatever its last values.
+        let c = wheelset_checks(&[summary("kec", -4.2, (8.2e3, 1.1e3), false)], &ZONES);
+        assert_eq!(verdict_of(&c, "two-point contact").holds, Some(false));
+        // The elastic model far from the KEC state.
+        let c = wheelset_checks(
+            &[
+                summary("kec", -4.2, (8.2e3, 1.1e3), true),
+                summary("elastic-1", -7.0, (8.2e3, 1.1e3), true),
+            ],
+            &ZONES,
+        );
+        assert_eq!(verdict_of(&c, "elastic-1 reaches").holds, Some(false));
+    }
+}

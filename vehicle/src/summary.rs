@@ -93,7 +93,13 @@ pub struct WheelSummary {
     /// Lateral position of the flange contact point on the wheel profile, m
     /// (NaN without flange contact).
     pub flange_wheel_y: f64,
-    /// Derailment quotient Y/Q.
+    /// Total lateral wheel-rail force on the wheel that the dynamics apply
+    /// (normal reaction + creep), track frame, + left, N.
+    pub lateral: f64,
+    /// Total vertical wheel-rail force on the wheel, track frame, + up, N.
+    pub vertical: f64,
+    /// Derailment quotient Y/Q (from `lateral` toward the track centre and
+    /// `vertical`).
     pub y_over_q: f64,
     /// Largest Y/Q over the whole run.
     pub y_over_q_max: f64,
@@ -125,6 +131,9 @@ pub struct RunSummary {
     /// Per wheelset: the moment error of the Eq. 12 tread/flange split
     /// (fraction; NaN for elastic contact).
     pub moment_error: Vec<(String, f64)>,
+    /// Per wheelset: the track-shifting force, the sum of both wheels'
+    /// `lateral`, N.
+    pub track_shifting: Vec<(String, f64)>,
     /// Nadal's limit of Y/Q.
     pub nadal_limit: f64,
 }
@@ -193,6 +202,7 @@ impl RunSummary {
             .collect();
         let mut wheels = Vec::new();
         let mut moment_error = Vec::new();
+        let mut track_shifting = Vec::new();
         for w in wheelsets {
             for side in Side::BOTH {
                 let o = |q: &str| ts.output(&format!("{}.{side}.{q}", w.contact_element));
@@ -206,11 +216,17 @@ impl RunSummary {
                     fy: reduce(o("fy")),
                     wheel_y: reduce(o("wheel_y")),
                     flange_wheel_y: reduce(o("flange_wheel_y")),
+                    lateral: reduce(o("y")),
+                    vertical: reduce(o("q")),
                     y_over_q: reduce(o("y_over_q")),
                     y_over_q_max: max_of(o("y_over_q")),
                     tgamma: reduce(o("tgamma")),
                 });
             }
+            track_shifting.push((
+                w.name.clone(),
+                reduce(ts.output(&format!("{}.track_shifting", w.contact_element))),
+            ));
             moment_error.push((
                 w.name.clone(),
                 reduce(ts.output(&format!("{}.moment_error", w.contact_element))),
@@ -227,6 +243,7 @@ impl RunSummary {
             bodies,
             wheels,
             moment_error,
+            track_shifting,
             nadal_limit,
         }
     }
