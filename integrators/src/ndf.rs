@@ -1,5 +1,9 @@
 //! Variable-step, variable-order NDF/BDF (orders 1-5) in backward-difference
-//! form: the algorithm of MATLAB's ode15s.
+//! form: ode15s's formulas (Shampine and Reichelt's NDF coefficients, the
+//! difference form and its step-change matrices, the initial step) with
+//! SciPy BDF's error control and Newton tolerance, and a first-iteration
+//! acceptance rule of its own. The differences from ode15s are listed under
+//! "Choices that differ from ode15s" below.
 //!
 //! The history is kept as the backward differences `D_0 = y_n, D_1 = ∇y_n,
 //! ..., D_{k+2}` on an equidistant grid of spacing `h`; a change of step size
@@ -25,6 +29,27 @@
 //! tolerance (below `SMOOTH_ERROR`), the step is over-resolved and both caps
 //! are lifted (only the predicted-error test remains): the bogie runs of the
 //! paper, capped at 0.5 ms, then cost 1.04 RHS evaluations per step.
+//!
+//! # Choices that differ from ode15s
+//!
+//! Read off ode15s (MATLAB R2004-era `funfun/ode15s.m`, as described by
+//! Shampine and Reichelt 1997) against this implementation:
+//!
+//! | | ode15s | here | why |
+//! | --- | --- | --- | --- |
+//! | error weights | `1 / max(max(abs(y), abs(ynew)), AbsTol/RelTol)` | `1 / (atol + rtol abs(y))` (SciPy, CVODE) | one weight vector for the Newton and error norms |
+//! | error norm, test | infinity norm, `err <= rtol` | RMS norm, `err <= 1` | RMS does not let one component of a large system set every step |
+//! | step after success | only after `k + 2` steps at constant `h` and `k`; `h / (1.2 (err/rtol)^(1/(k+1)))` for `k`, biases 1.3 (`k-1`) and 1.4 (`k+1`); `h` only grows, at most 10x | after `k + 1` equal steps; SciPy's safety `0.9 (2 maxit + 1) / (2 maxit + iterations)` on all three orders (no order bias); may also shrink; factor in `[0.2, 10]` | SciPy's rule, tested on the project's problems (Robertson, Van der Pol, the paper's cases) |
+//! | step after an error failure | first: `max(0.1, 0.833 (rtol/err)^(1/(k+1)))`, lower order if it allows a larger step (bias 1.3); later: halve | `max(0.2, safety err^(-1/(k+1)))`; from the second failure at most 0.5 and one order lower | SciPy's rule |
+//! | step after a Newton failure | `0.3 h` with a fresh `J` | the same (`NEWTON_FAIL_FACTOR`) | - |
+//! | Newton test | at most 4 iterations; converged when `rate/(1-rate) |del|_inf <= 0.5 rtol` (first iteration with the old rate: `0.05 rtol`); slow when `|del| > 0.9 |del_old|` | SciPy's tolerance `max(10 eps/rtol, min(0.03, sqrt(rtol)))` on the RMS norm; `max_newton_iterations` (4); first-iteration acceptance as described above | consistent with the RMS error norm |
+//! | LU refactorisation | at every change of `h` or `k` | when `c = h/alpha_k` moved by more than `refactor_threshold` (CVODE) | fewer LU factorisations at the paper's capped steps |
+//! | Jacobian | re-evaluated after a Newton failure with a stale `J` | the same | - |
+//!
+//! Consequences for the paper's cases (all steps at the 0.5 ms maximum step
+//! of Sect. 7.5): the error control rarely acts, so the step counts are set
+//! by `max_step` under both rules; the Newton and LU policies set the cost
+//! (RHS evaluations per step, LU factorisations), not the answer.
 //!
 //! # References
 //! * L. F. Shampine, M. W. Reichelt, "The MATLAB ODE Suite", SIAM J. Sci.
@@ -101,6 +126,31 @@ enum Attempt {
     Recoverable,
 }
 
+/// The Newton iteration matrix `I - c J` and the state of its reuse policy
+/// (module docs): the Jacobian, its LU at `c_lu`, which of them are valid and
+/// current, and the contraction rate remembered for first-iteration
+/// acceptance. One struct so that the policy's state is read and reset in
+/// one place.
+#[derive(Debug)]
+struct IterationMatrix {
+    linear: Linear,
+    /// Jacobian: dense column-major `n x n`, or values in the sparse pattern.
+    jac: Vec<f64>,
+    /// Dense scratch for an analytic Jacobian gathered into the sparse pattern.
+    jac_dense: Vec<f64>,
+    fd: Option<FdJacobian>,
+    jac_valid: bool,
+    jac_current: bool,
+    lu_valid: bool,
+    c_lu: f64,
+    /// Newton contraction rate seen with the current LU (NaN: none yet).
+    newton_rate: f64,
+    /// The `c` at which `newton_rate` was measured.
+    newton_rate_c: f64,
+    /// Consecutive Newton solves accepted after one iteration.
+    first_iteration_accepts: u32,
+}
+
 /// ode15s-class NDF/BDF integrator. Every work array is allocated in
 /// [`Ndf::new`]; steps allocate nothing.
 #[derive(Debug)]
@@ -137,22 +187,8 @@ pub struct Ndf<P> {
     ybak: Vec<f64>,
     atol: Vec<f64>,
     typical: Vec<f64>,
-    linear: Linear,
-    /// Jacobian: dense column-major `n x n`, or values in the sparse pattern.
-    jac: Vec<f64>,
-    /// Dense scratch for an analytic Jacobian gathered into the sparse pattern.
-    jac_dense: Vec<f64>,
-    fd: Option<FdJacobian>,
-    jac_valid: bool,
-    jac_current: bool,
-    lu_valid: bool,
-    c_lu: f64,
-    /// Newton contraction rate seen with the current LU (NaN: none yet).
-    newton_rate: f64,
-    /// The `c` at which `newton_rate` was measured.
-    newton_rate_c: f64,
-    /// Consecutive Newton solves accepted after one iteration.
-    first_iteration_accepts: u32,
+    /// The iteration matrix `I - c J` and its Jacobian/LU reuse state.
+    reuse: IterationMatrix,
     /// Error estimate of the last accepted step if it was taken at
     /// `max_step` (infinite otherwise, or none yet).
     last_error: f64,
@@ -262,17 +298,19 @@ impl<P: OdeProblem> Ndf<P> {
             ybak: z(),
             atol,
             typical,
-            linear,
-            jac,
-            jac_dense,
-            fd,
-            jac_valid: false,
-            jac_current: false,
-            lu_valid: false,
-            c_lu: f64::NAN,
-            newton_rate: f64::NAN,
-            newton_rate_c: f64::NAN,
-            first_iteration_accepts: 0,
+            reuse: IterationMatrix {
+                linear,
+                jac,
+                jac_dense,
+                fd,
+                jac_valid: false,
+                jac_current: false,
+                lu_valid: false,
+                c_lu: f64::NAN,
+                newton_rate: f64::NAN,
+                newton_rate_c: f64::NAN,
+                first_iteration_accepts: 0,
+            },
             last_error: f64::INFINITY,
             t_stop: None,
             stats: Stats::default(),
@@ -294,14 +332,14 @@ impl<P: OdeProblem> Ndf<P> {
 
     /// Whether the sparse (faer) LU was selected.
     pub fn uses_sparse_lu(&self) -> bool {
-        matches!(self.linear, Linear::Sparse(_))
+        matches!(self.reuse.linear, Linear::Sparse(_))
     }
 
     /// Forces a fresh Jacobian (and LU) at the next step, e.g. after the
     /// caller changed the problem's parameters through `problem_mut`.
     pub fn invalidate_jacobian(&mut self) {
-        self.jac_valid = false;
-        self.lu_valid = false;
+        self.reuse.jac_valid = false;
+        self.reuse.lu_valid = false;
     }
 
     fn start(&mut self, t0: f64, x0: &[f64]) -> Result<(), IntegratorError> {
@@ -372,10 +410,10 @@ impl<P: OdeProblem> Ndf<P> {
         self.order = 1;
         self.interp_order = 1;
         self.n_equal_steps = 0;
-        self.jac_valid = false;
-        self.jac_current = false;
-        self.lu_valid = false;
-        self.newton_rate = f64::NAN;
+        self.reuse.jac_valid = false;
+        self.reuse.jac_current = false;
+        self.reuse.lu_valid = false;
+        self.reuse.newton_rate = f64::NAN;
         self.last_error = f64::INFINITY;
         Ok(())
     }
@@ -421,7 +459,7 @@ impl<P: OdeProblem> Ndf<P> {
     fn evaluate_jacobian(&mut self, t: f64) -> Result<Result<(), String>, IntegratorError> {
         self.stats.jacobian_evals += 1;
         let n = self.n;
-        if let Some(fd) = &mut self.fd {
+        if let Some(fd) = &mut self.reuse.fd {
             let problem = &mut self.problem;
             let stats = &mut self.stats;
             let mut recoverable = None;
@@ -431,7 +469,7 @@ impl<P: OdeProblem> Ndf<P> {
                 &self.typical,
                 &mut self.y,
                 &mut self.dy,
-                &mut self.jac,
+                &mut self.reuse.jac,
                 |x, f| match eval_rhs(problem, stats, t, x, f) {
                     Ok(Ok(())) => Ok(()),
                     Ok(Err(r)) => {
@@ -447,10 +485,10 @@ impl<P: OdeProblem> Ndf<P> {
                 Err(None) => Ok(Err(recoverable.unwrap_or_default())),
             };
         }
-        let target = if self.jac_dense.is_empty() {
-            &mut self.jac
+        let target = if self.reuse.jac_dense.is_empty() {
+            &mut self.reuse.jac
         } else {
-            &mut self.jac_dense
+            &mut self.reuse.jac_dense
         };
         match self.problem.jacobian_in_place(t, &self.y_pred, target) {
             Ok(()) => {}
@@ -465,11 +503,11 @@ impl<P: OdeProblem> Ndf<P> {
                 value: target[k],
             });
         }
-        if let Linear::Sparse(lu) = &self.linear {
+        if let Linear::Sparse(lu) = &self.reuse.linear {
             let p = lu.pattern();
             for j in 0..n {
                 for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                    self.jac[k] = self.jac_dense[p.row_idx[k] + j * n];
+                    self.reuse.jac[k] = self.reuse.jac_dense[p.row_idx[k] + j * n];
                 }
             }
         }
@@ -479,13 +517,13 @@ impl<P: OdeProblem> Ndf<P> {
     /// Factors `I - c J`; `false` if singular.
     fn factor(&mut self, c: f64) -> bool {
         self.stats.lu_factorisations += 1;
-        self.c_lu = c;
-        self.newton_rate = f64::NAN;
+        self.reuse.c_lu = c;
+        self.reuse.newton_rate = f64::NAN;
         let n = self.n;
-        let ok = match &mut self.linear {
+        let ok = match &mut self.reuse.linear {
             Linear::Dense(lu) => {
                 let m = lu.matrix_mut();
-                for (a, j) in m.iter_mut().zip(&self.jac) {
+                for (a, j) in m.iter_mut().zip(&self.reuse.jac) {
                     *a = -c * j;
                 }
                 for i in 0..n {
@@ -494,11 +532,11 @@ impl<P: OdeProblem> Ndf<P> {
                 lu.factor_in_place()
             }
             Linear::Sparse(lu) => {
-                lu.set_shifted_in_place(c, &self.jac);
+                lu.set_shifted_in_place(c, &self.reuse.jac);
                 lu.factor_in_place()
             }
         };
-        self.lu_valid = ok;
+        self.reuse.lu_valid = ok;
         ok
     }
 
@@ -541,7 +579,7 @@ impl<P: OdeProblem> Ndf<P> {
             {
                 *d = c * f - p - r;
             }
-            match &mut self.linear {
+            match &mut self.reuse.linear {
                 Linear::Dense(lu) => lu.solve_in_place(&mut self.dy),
                 Linear::Sparse(lu) => lu.solve_in_place(&mut self.dy),
             }
@@ -586,27 +624,29 @@ impl<P: OdeProblem> Ndf<P> {
                         // transient or strong nonlinearity all invalidate it).
                         // After an over-resolved step at max_step (SMOOTH_ERROR) neither cap applies.
                         let smooth = self.last_error < SMOOTH_ERROR;
-                        let ok = c == self.newton_rate_c
-                            && self.newton_rate < 1.0
+                        let ok = c == self.reuse.newton_rate_c
+                            && self.reuse.newton_rate < 1.0
                             && (smooth
-                                || (self.newton_rate <= FIRST_ITERATION_MAX_RATE
-                                    && self.first_iteration_accepts < FIRST_ITERATION_MAX_RUN))
-                            && self.newton_rate / (1.0 - self.newton_rate) * dy_norm
+                                || (self.reuse.newton_rate <= FIRST_ITERATION_MAX_RATE
+                                    && self.reuse.first_iteration_accepts
+                                        < FIRST_ITERATION_MAX_RUN))
+                            && self.reuse.newton_rate / (1.0 - self.reuse.newton_rate) * dy_norm
                                 < FIRST_ITERATION_TOL * tol;
                         if ok {
-                            self.first_iteration_accepts += 1;
+                            self.reuse.first_iteration_accepts += 1;
                         }
                         ok
                     }
                 };
             if let Some(r) = rate {
-                self.newton_rate = if self.newton_rate.is_finite() && self.newton_rate_c == c {
-                    (0.9 * self.newton_rate).max(r)
-                } else {
-                    r
-                };
-                self.newton_rate_c = c;
-                self.first_iteration_accepts = 0;
+                self.reuse.newton_rate =
+                    if self.reuse.newton_rate.is_finite() && self.reuse.newton_rate_c == c {
+                        (0.9 * self.reuse.newton_rate).max(r)
+                    } else {
+                        r
+                    };
+                self.reuse.newton_rate_c = c;
+                self.reuse.first_iteration_accepts = 0;
             }
             if converged {
                 return Ok(Newton::Converged(it + 1));
@@ -619,7 +659,7 @@ impl<P: OdeProblem> Ndf<P> {
     /// One corrector solve with the reuse policy; refreshes LU then J on failure.
     fn solve_corrector(&mut self, t_new: f64, c: f64) -> Result<Attempt, IntegratorError> {
         loop {
-            if !self.jac_valid {
+            if !self.reuse.jac_valid {
                 if !self.f_pred_valid {
                     if eval_rhs(
                         &mut self.problem,
@@ -637,12 +677,12 @@ impl<P: OdeProblem> Ndf<P> {
                 if self.evaluate_jacobian(t_new)?.is_err() {
                     return Ok(Attempt::Recoverable);
                 }
-                self.jac_valid = true;
-                self.jac_current = true;
-                self.lu_valid = false;
+                self.reuse.jac_valid = true;
+                self.reuse.jac_current = true;
+                self.reuse.lu_valid = false;
             }
-            let stale_c = (c / self.c_lu - 1.0).abs() > self.opts.refactor_threshold;
-            let singular = if !self.lu_valid || stale_c {
+            let stale_c = (c / self.reuse.c_lu - 1.0).abs() > self.opts.refactor_threshold;
+            let singular = if !self.reuse.lu_valid || stale_c {
                 !self.factor(c)
             } else {
                 false
@@ -657,10 +697,10 @@ impl<P: OdeProblem> Ndf<P> {
                 Newton::Recoverable => return Ok(Attempt::Recoverable),
                 Newton::Diverged => {
                     self.stats.newton_failures += 1;
-                    if !singular && self.c_lu != c {
-                        self.lu_valid = false;
-                    } else if !self.jac_current {
-                        self.jac_valid = false;
+                    if !singular && self.reuse.c_lu != c {
+                        self.reuse.lu_valid = false;
+                    } else if !self.reuse.jac_current {
+                        self.reuse.jac_valid = false;
                     } else {
                         return Ok(Attempt::Diverged);
                     }
@@ -847,7 +887,7 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
             };
             self.stats.steps += 1;
             self.n_equal_steps += 1;
-            self.jac_current = false;
+            self.reuse.jac_current = false;
             self.interp_order = k;
 
             // Order and step selection after k + 1 steps of equal size.
