@@ -34,6 +34,8 @@ fn shortened_validation_writes_the_report_and_its_json() {
         "Table 4",
         "Table 5",
         "Sensitivity to the regularisation length",
+        "Sensitivity to the kink rounding window",
+        "wheel-rail forces add up",
     ] {
         assert!(md.contains(section), "REPORT.md lacks '{section}'");
     }
@@ -50,13 +52,18 @@ fn shortened_validation_writes_the_report_and_its_json() {
     let sens = json["regularisation_sensitivity"]
         .as_array()
         .expect("sensitivity rows");
-    assert_eq!(sens.len(), 4, "{sens:?}");
+    assert_eq!(sens.len(), 4 + 3, "{sens:?}");
     for row in sens {
-        let fb = row["forbidden_transition_mm"].as_f64().unwrap();
-        assert!(fb > 0.0);
-        // A 1.5 s run is still on the tangent: every length runs through it.
-        assert_eq!(row["completed"], true, "forbidden zone {fb} mm: {row}");
-        assert!(row["y_mm"].as_f64().unwrap().is_finite());
+        let (field, v) = (
+            row["field"].as_str().unwrap(),
+            row["value"].as_f64().unwrap(),
+        );
+        assert!(v > 0.0);
+        // A 1.5 s run is still on the tangent (the transition starts at
+        // 2 s): every setting runs through it and the wheelset stays centred.
+        assert_eq!(row["completed"], true, "{field} = {v}: {row}");
+        let y = row["y_mm"].as_f64().unwrap();
+        assert!(y.abs() < 0.01, "{field} = {v}: y = {y} mm on the tangent");
     }
     // The KEC bogie ran and its summary is in the JSON.
     assert_eq!(

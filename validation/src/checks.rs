@@ -297,6 +297,74 @@ pub fn bogie_checks(runs: &[CaseResult]) -> Vec<Check> {
     checks
 }
 
+/// What the rails must supply to a vehicle in a steady curve, from its mass
+/// and the curve (track frame of the curve, cant `phi` signed positive
+/// raising the left rail, curvature `kappa` positive to the left):
+/// `sum Y = m (kappa V^2 cos(phi) + g sin(phi))` and
+/// `sum Q = m (g cos(phi) - kappa V^2 sin(phi))`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveDemand {
+    /// Total mass of the vehicle, kg.
+    pub mass: f64,
+    /// Lateral force the wheels must carry in total, N (+ left).
+    pub lateral: f64,
+    /// Vertical force the wheels must carry in total, N.
+    pub vertical: f64,
+}
+
+impl CurveDemand {
+    /// The demand of `mass` (kg) at `speed` (m/s) on a curve of signed
+    /// curvature `kappa` (1/m) and signed cant `phi` (rad), gravity `g`.
+    pub fn new(mass: f64, speed: f64, kappa: f64, phi: f64, g: f64) -> Self {
+        let a = kappa * speed * speed;
+        Self {
+            mass,
+            lateral: mass * (a * phi.cos() + g * phi.sin()),
+            vertical: mass * (g * phi.cos() - a * phi.sin()),
+        }
+    }
+}
+
+/// The identities the reported wheel-rail forces must satisfy in a steady
+/// curve (the rails are the vehicle's only lateral and vertical support):
+/// the sum of every wheel's applied lateral force Y (the track-shifting
+/// forces) equals the mass times the uncompensated lateral acceleration,
+/// and the sum of the vertical forces Q the weight. A completed run only
+/// (a stopped run has no steady state).
+pub fn force_balance_checks(case: &str, runs: &[CaseResult], demand: CurveDemand) -> Vec<Check> {
+    let mut checks = Vec::new();
+    for r in runs {
+        let sum_y = r.value(|s| Some(s.track_shifting.iter().map(|t| t.1).sum()));
+        let sum_q = r.value(|s| Some(s.wheels.iter().map(|w| w.vertical).sum()));
+        let (tol_y, tol_q) = (0.01 * demand.lateral.abs() + 1.0, 1e-3 * demand.vertical);
+        checks.push(Check {
+            what: format!("{case}: wheel-rail forces add up ({})", r.contact),
+            ours: format!(
+                "sum Y = {} kN, sum Q = {} kN",
+                f(sum_y * 1e-3, 4),
+                f(sum_q * 1e-3, 3)
+            ),
+            reference: format!(
+                "m a_uncompensated = {} kN, weight = {} kN ({} kg)",
+                f(demand.lateral * 1e-3, 4),
+                f(demand.vertical * 1e-3, 3),
+                f(demand.mass, 0)
+            ),
+            criterion: format!(
+                "completes; |sum Y - m a| <= {} N (1 % + 1 N), |sum Q - weight| <= {} N (0.1 %)",
+                f(tol_y, 1),
+                f(tol_q, 1)
+            ),
+            holds: Some(
+                r.completed()
+                    && (sum_y - demand.lateral).abs() <= tol_y
+                    && (sum_q - demand.vertical).abs() <= tol_q,
+            ),
+        });
+    }
+    checks
+}
+
 /// Time and evaluation ratios of the bogie runs (paper Table 5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostRatios {

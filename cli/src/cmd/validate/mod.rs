@@ -51,6 +51,8 @@ pub struct ValidateArgs {
 
 /// Forbidden-zone lengths (Table 2's Delta-bar-s, mm) of the sensitivity runs.
 const SENSITIVITY_FORBIDDEN_MM: [f64; 4] = [0.2, 0.5, 1.0, 2.0];
+/// Kink rounding windows (mm) of the sensitivity runs.
+const SENSITIVITY_KINK_MM: [f64; 3] = [0.5, 1.0, 2.0];
 
 fn report_checks(md: &mut String, all: &mut Vec<Check>, checks: Vec<Check>) {
     md.push_str(&checks_table(&checks));
@@ -90,30 +92,24 @@ fn figures_of(runs: &[CaseRun], figures: &mut Vec<String>) {
     }
 }
 
-/// The single wheelset with KEC at other forbidden-zone lengths (the
-/// approach length as in the scenario): where it settles, or when and why it
-/// stops. Writes a table to `md`, returns its rows for report.json.
-fn regularisation_sensitivity(
+/// One KEC setting of the single wheelset varied: where it settles, or when
+/// and why it stops. Writes a table to `md`, returns its rows for report.json.
+fn sensitivity_table(
     md: &mut String,
     ws_file: &std::path::Path,
     args: &ValidateArgs,
-    approach_mm: f64,
+    (title, intro, column, field): (&str, &str, &str, &str),
+    values: &[f64],
 ) -> Vec<Value> {
     let _ = writeln!(
         md,
-        "\n### Sensitivity to the regularisation length (KEC)\n\nThe single wheelset with the forbidden-zone \
-         length Delta-bar-s of Table 2 varied (Delta-hat-s = {approach_mm} mm as in the scenario). Not a paper \
-         comparison: it shows how much of the KEC's stationary state the regularisation sets.\n\n\
-         | Delta-bar-s (mm) | outcome | y (mm) | yaw (mrad) | right F^t / F^f (kN) |\n| --- | --- | --- | --- | --- |"
+        "\n### {title}\n\n{intro}\n\n| {column} | outcome | y (mm) | yaw (mrad) | right F^t / F^f (kN) | right Y/Q |\n| --- | --- | --- | --- | --- | --- |"
     );
     let mut rows = Vec::new();
-    for fb in SENSITIVITY_FORBIDDEN_MM {
-        eprintln!("validate: wheelset_r100 with kec, forbidden zone {fb} mm ...");
-        let tag = format!("kec_forbidden_{fb}mm");
-        let extra = [Override::new(
-            "contact.forbidden_transition_mm",
-            format!("{fb:?}"),
-        )];
+    for &v in values {
+        eprintln!("validate: wheelset_r100 with kec, {field} = {v} ...");
+        let tag = format!("kec_{}_{v}", field.trim_start_matches("contact."));
+        let extra = [Override::new(field, format!("{v:?}"))];
         let r = run_case(ws_file, "kec", args.wheelset_time, &extra, &args.out, &tag);
         let failure = r.outcome.as_ref().and_then(|o| o.result.failure.as_ref());
         let outcome = match (&r.outcome, failure) {
@@ -124,19 +120,19 @@ fn regularisation_sensitivity(
         let c = &r.case;
         let (y, yaw) = (c.y_mm("wheelset"), c.yaw_mrad("wheelset"));
         let (ft, ff) = c.tread_flange_kn("wheelset", Side::Right);
+        let yq = c.value(|s| s.wheel("wheelset", Side::Right).map(|w| w.y_over_q));
         let _ = writeln!(
             md,
-            "| {fb} | {outcome} | {} | {} | {} / {} |",
+            "| {v} | {outcome} | {} | {} | {} / {} | {} |",
             f(y, 2),
             f(yaw, 2),
             f(ft, 2),
-            f(ff, 2)
+            f(ff, 2),
+            f(yq, 3)
         );
-        rows.push(
-            json!({"forbidden_transition_mm": fb, "approach_transition_mm": approach_mm,
-            "completed": c.completed(), "outcome": outcome, "error": c.error,
-            "y_mm": y, "yaw_mrad": yaw, "right_tread_fn_kn": ft, "right_flange_fn_kn": ff}),
-        );
+        rows.push(json!({"field": field, "value": v, "completed": c.completed(), "outcome": outcome,
+            "error": c.error, "y_mm": y, "yaw_mrad": yaw, "right_tread_fn_kn": ft, "right_flange_fn_kn": ff,
+            "right_y_over_q": yq}));
     }
     let _ = writeln!(
         md,
@@ -144,6 +140,61 @@ fn regularisation_sensitivity(
          for a run that stopped.\n"
     );
     rows
+}
+
+/// The sensitivity of the KEC's stationary state to its settings: the
+/// forbidden-zone length of Table 2 and the kink rounding window.
+fn kec_sensitivity(
+    md: &mut String,
+    ws_file: &std::path::Path,
+    args: &ValidateArgs,
+    approach_mm: f64,
+) -> Vec<Value> {
+    let mut rows = sensitivity_table(
+        md,
+        ws_file,
+        args,
+        (
+            "Sensitivity to the regularisation length (KEC)",
+            &format!(
+                "The single wheelset with the forbidden-zone length Delta-bar-s of Table 2 varied (Delta-hat-s = \
+                 {approach_mm} mm as in the scenario). Not a paper comparison: it shows how much of the KEC's \
+                 stationary state the regularisation sets."
+            ),
+            "Delta-bar-s (mm)",
+            "contact.forbidden_transition_mm",
+        ),
+        &SENSITIVITY_FORBIDDEN_MM,
+    );
+    rows.extend(sensitivity_table(
+        md,
+        ws_file,
+        args,
+        (
+            "Sensitivity to the kink rounding window (KEC)",
+            "The single wheelset with the rounding window of the equivalent profile's slope kinks varied \
+             (`[contact] kink_rounding_mm`, default 1 mm; docs/assumptions.md). Not in the paper.",
+            "window (mm)",
+            "contact.kink_rounding_mm",
+        ),
+        &SENSITIVITY_KINK_MM,
+    ));
+    rows
+}
+
+/// What the rails must carry in the steady part of a case: the vehicle's
+/// mass, the curve at the end of the track, the speed and gravity.
+fn curve_demand(s: &vehicle::scenario::Scenario) -> Result<checks::CurveDemand> {
+    let track = vehicle::scenario::build::track(s)?;
+    let p = track.point(track.length());
+    let mass: f64 = s.bodies.iter().map(|b| b.mass_kg).sum();
+    Ok(checks::CurveDemand::new(
+        mass,
+        s.motion.speed_m_s,
+        p.curvature,
+        p.cant,
+        s.gravity_m_s2,
+    ))
 }
 
 /// Runs the validation and writes the report.
@@ -242,7 +293,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         move |s: &RunSummary| s.wheel("wheelset", Side::Right).map(pick)
     };
     #[rustfmt::skip]
-    let ws_rows: [(&str, f64, Pick, usize, bool); 10] = [
+    let ws_rows: [(&str, f64, Pick, usize, bool); 13] = [
         ("y (mm)", paper::wheelset::Y_MM, |s| s.body("wheelset").map(|b| b.y * 1e3), 2, false),
         ("z-bar (mm)", paper::wheelset::ZBAR_MM, |s| s.body("wheelset").map(|b| b.z * 1e3), 2, false),
         ("yaw (mrad)", f64::NAN, |s| s.body("wheelset").map(|b| b.yaw * 1e3), 3, false),
@@ -250,6 +301,9 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         ("right flange F^f (kN)", paper::wheelset::FLANGE_FN_KN, |s| s.wheel("wheelset", Side::Right).map(|w| w.flange_normal * 1e-3), 2, false),
         ("right resultant F^n (kN)", paper::wheelset::RESULTANT_FN_KN, |s| s.wheel("wheelset", Side::Right).map(|w| w.normal * 1e-3), 2, false),
         ("left F^n (kN)", f64::NAN, |s| s.wheel("wheelset", Side::Left).map(|w| w.normal * 1e-3), 2, false),
+        ("right applied Y (kN, + left)", f64::NAN, |s| s.wheel("wheelset", Side::Right).map(|w| w.lateral * 1e-3), 3, false),
+        ("right applied Q (kN)", f64::NAN, |s| s.wheel("wheelset", Side::Right).map(|w| w.vertical * 1e-3), 2, false),
+        ("right Y/Q", f64::NAN, |s| s.wheel("wheelset", Side::Right).map(|w| w.y_over_q), 3, false),
         ("moment error (%)", paper::wheelset::MOMENT_ERROR_PCT, |s| s.moment_error.first().map(|m| m.1 * 100.0), 2, false),
         ("wall time (s)", f64::NAN, |s| Some(s.stats.wall_s), 2, true),
         ("steps", f64::NAN, |s| Some(s.stats.steps as f64), 0, true),
@@ -280,7 +334,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         checks::wheelset_checks(&ws_cases, &zones),
     );
     let sensitivity = if args.contact.iter().any(|c| c == "kec") {
-        regularisation_sensitivity(
+        kec_sensitivity(
             &mut md,
             &ws_file,
             args,
@@ -350,6 +404,11 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
     }
     let bg_cases: Vec<_> = bg_runs.iter().map(|r| r.case.clone()).collect();
     report_checks(&mut md, &mut all_checks, checks::bogie_checks(&bg_cases));
+    report_checks(
+        &mut md,
+        &mut all_checks,
+        checks::force_balance_checks("bogie R1000", &bg_cases, curve_demand(&bg)?),
+    );
 
     // ---- Table 5 ---------------------------------------------------------
     let _ = writeln!(
