@@ -524,10 +524,6 @@ impl System {
             Formulation::Partitioned => (0..n_q).filter(|&g| !is_dep[g]).collect(),
             Formulation::FullIndex1 => (0..n_q).collect(),
         };
-        let mut state_index = vec![usize::MAX; n_q];
-        for (k, &g) in state_coords.iter().enumerate() {
-            state_index[g] = k;
-        }
         // Constraint slots and clusters.
         let mut slots: Vec<ConstraintSlot> = Vec::with_capacity(constraints.len());
         let mut clusters = Vec::with_capacity(clusters_bodies.len());
@@ -635,11 +631,10 @@ impl System {
                 lu_valid: false,
             });
         }
-        for (ci, s) in slot_tmp.into_iter().enumerate() {
+        for s in slot_tmp {
             let s = s.expect("every constraint is in a cluster");
             lambda_len += s.m;
             reaction_offsets.push(lambda_len);
-            let _ = ci;
             slots.push(s);
         }
         // Initial full coordinates.
