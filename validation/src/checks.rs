@@ -139,15 +139,18 @@ pub fn wheelset_checks(runs: &[CaseResult], zones: &[(f64, f64, f64)]) -> Vec<Ch
         let inside = zones
             .iter()
             .find(|(_, lo, hi)| y * 1e-3 >= *lo && y * 1e-3 <= *hi);
-        let nearest = zones
-            .iter()
-            .min_by(|a, b| (a.0 - y * 1e-3).abs().total_cmp(&(b.0 - y * 1e-3).abs()));
+        let nearest = inside.or_else(|| {
+            zones
+                .iter()
+                .min_by(|a, b| (a.0 - y * 1e-3).abs().total_cmp(&(b.0 - y * 1e-3).abs()))
+        });
         checks.push(Check {
             what: "stationary y lies in a regularised zone next to a jump".into(),
             ours: match nearest {
                 Some((j, lo, hi)) => format!(
-                    "y = {} mm; nearest right-wheel zone {}..{} mm (jump at {} mm)",
+                    "y = {} mm; {} right-wheel zone {}..{} mm (jump at {} mm)",
                     f(y, 2),
+                    if inside.is_some() { "in the" } else { "nearest" },
                     f(lo * 1e3, 2),
                     f(hi * 1e3, 2),
                     f(j * 1e3, 2)

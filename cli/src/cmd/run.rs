@@ -232,14 +232,27 @@ pub fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
 }
 
 /// A progress bar on stderr for runs longer than a second: simulated time,
-/// real-time factor and ETA. Silent when stderr is not a terminal.
+/// real-time factor and ETA (silent when stderr is not a terminal). A run
+/// that slows to a crawl says so on stderr in any case: when the simulated
+/// time advanced over the last [`CRAWL_WINDOW_S`] of wall time is less than
+/// [`CRAWL_FRACTION`] of the run's average rate, with the mean step size.
 struct Progress {
     start: std::time::Instant,
     t_end: f64,
     label: String,
     bar: Option<indicatif::ProgressBar>,
     last_check: u32,
+    /// Wall time, simulated time and accepted steps at the start of the current crawl window.
+    window: (f64, f64, u64),
+    steps: u64,
+    last_warning: f64,
 }
+
+/// Wall-time window over which a crawl is detected, s.
+const CRAWL_WINDOW_S: f64 = 5.0;
+/// A window whose simulated-time rate is below this fraction of the run's
+/// average rate is a crawl.
+const CRAWL_FRACTION: f64 = 0.05;
 
 impl Progress {
     fn new(t_end: f64, label: &str) -> Self {
@@ -249,16 +262,43 @@ impl Progress {
             label: label.to_string(),
             bar: None,
             last_check: 0,
+            window: (0.0, 0.0, 0),
+            steps: 0,
+            last_warning: f64::NEG_INFINITY,
         }
     }
 
     fn update(&mut self, t: f64) {
+        self.steps += 1;
         // Look at the clock every 64 steps only.
         self.last_check = self.last_check.wrapping_add(1);
         if !self.last_check.is_multiple_of(64) {
             return;
         }
         let wall = self.start.elapsed().as_secs_f64();
+        let (w0, t0, n0) = self.window;
+        if wall - w0 >= CRAWL_WINDOW_S {
+            let rate = (t - t0) / (wall - w0);
+            let average = t / wall;
+            if rate < CRAWL_FRACTION * average && wall - self.last_warning > 6.0 * CRAWL_WINDOW_S {
+                let steps = self.steps - n0;
+                let msg = format!(
+                    "{}: slowed to a crawl at t = {t:.4} s: {:.2e} s simulated in the last {:.0} s of wall \
+                     ({steps} steps, mean step {:.2e} s; the run's average is {:.2e} s per wall second)",
+                    self.label,
+                    t - t0,
+                    wall - w0,
+                    (t - t0) / steps.max(1) as f64,
+                    average
+                );
+                match &self.bar {
+                    Some(b) => b.println(msg),
+                    None => eprintln!("{msg}"),
+                }
+                self.last_warning = wall;
+            }
+            self.window = (wall, t, self.steps);
+        }
         if self.bar.is_none() {
             if wall < 1.0 || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
                 return;

@@ -333,6 +333,16 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         &mut all_checks,
         checks::wheelset_checks(&ws_cases, &zones),
     );
+    let _ = writeln!(
+        md,
+        "\nY and Q are the wheel-rail forces the dynamics apply (for the KEC: the constraint's reaction plus the creep \
+         forces; Y/Q from them), so their sums must carry the vehicle in the steady curve:"
+    );
+    report_checks(
+        &mut md,
+        &mut all_checks,
+        checks::force_balance_checks("wheelset R100", &ws_cases, curve_demand(&s)?),
+    );
     let sensitivity = if args.contact.iter().any(|c| c == "kec") {
         kec_sensitivity(
             &mut md,
