@@ -29,11 +29,46 @@ fn derailment_keeps_partial_outputs() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["completed"], serde_json::json!(false));
+    // The stop time the message names is the summary's, and the file's
+    // end time (8 s) was not reached.
     let t = summary["simulated_s"].as_f64().unwrap();
-    assert!(t > 0.3 && t < 8.0, "stopped at {t} s");
-    let rows = std::fs::read_to_string(out.join("timeseries.csv"))
+    let named: f64 = stderr
+        .split("t = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no stop time in: {stderr}"));
+    // The message's time is that of the step being attempted, at most one
+    // maximum step (0.5 ms) after the last accepted time the summary gives.
+    assert!(
+        named >= t - 1e-12 && named - t <= 5e-4 + 1e-12,
+        "message t = {named} s, summary {t} s"
+    );
+    assert!(t < 8.0, "stopped at {t} s, after the end time");
+    // Everything computed until the stop is kept: rows up to within one
+    // output interval (0.01 s) of the stop, and the summary gives the state
+    // at the stop (the last row), not a mean.
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let last: Vec<f64> = lines
+        .last()
         .unwrap()
-        .lines()
-        .count();
-    assert!(rows > 30, "only {rows} rows kept");
+        .split(',')
+        .map(|v| v.parse().unwrap_or(f64::NAN))
+        .collect();
+    let t_last = last[0];
+    assert!(
+        t_last <= t + 1e-9 && t - t_last <= 0.01 + 1e-9,
+        "last row at {t_last} s, stop at {t} s"
+    );
+    assert_eq!(summary["final_is"], "state at the stop");
+    assert!((summary["final_time_s"].as_f64().unwrap() - t_last).abs() < 1e-6);
+    let jy = head.iter().position(|h| *h == "wheelset.y_mm").unwrap();
+    let y = summary["final"]["wheelset"]["y_mm"].as_f64().unwrap();
+    assert!(
+        (y - last[jy]).abs() < 1e-5,
+        "summary y {y} mm, last row {} mm",
+        last[jy]
+    );
 }

@@ -75,7 +75,9 @@ fn interpolation_stays_between_neighbours() {
 #[test]
 fn interpolation_in_nu_between_columns() {
     // Where a coefficient is monotone in nu at a node, intermediate nu lie
-    // between the neighbouring columns.
+    // between the neighbouring columns. Most coefficients are monotone in
+    // nu; the count keeps the skip from emptying the test.
+    let (mut checked, mut skipped) = (0usize, 0usize);
     for &g in &TABLE_A_OVER_B {
         let cols: Vec<KalkerCoefficients> = TABLE_NU
             .iter()
@@ -85,8 +87,10 @@ fn interpolation_in_nu_between_columns() {
             let v: Vec<f64> = cols.iter().map(|k| coef(k, c)).collect();
             let monotone = (v[1] - v[0]) * (v[2] - v[1]) >= 0.0;
             if !monotone {
+                skipped += 1;
                 continue;
             }
+            checked += 1;
             for (nu, lo, hi) in [
                 (0.1, v[0], v[1]),
                 (0.2, v[0], v[1]),
@@ -102,6 +106,10 @@ fn interpolation_in_nu_between_columns() {
             }
         }
     }
+    assert!(
+        checked >= 3 * skipped && checked > 0,
+        "only {checked} (a/b, coefficient) pairs checked, {skipped} skipped as not monotone in nu"
+    );
 }
 
 #[test]
