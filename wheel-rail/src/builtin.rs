@@ -97,7 +97,7 @@ impl Section {
                 let h = (b - a) / n as f64;
                 (0..n)
                     .map(|i| {
-                        let d = self.eval(a + (i as f64 + 0.5) * h).1;
+                        let d = self.slope(a + (i as f64 + 0.5) * h);
                         (1.0 + d * d).sqrt() * h
                     })
                     .sum()
@@ -105,32 +105,54 @@ impl Section {
         }
     }
 
-    /// Lateral position at arc length `s` from `a` (mm).
-    fn y_at_arc(&self, a: f64, s: f64) -> f64 {
+    /// Slope dz/dy at `y` (mm units, z down).
+    fn slope(&self, y: f64) -> f64 {
+        match *self {
+            Section::Polynomial { c } => {
+                let (mut z, mut dz) = (0.0, 0.0);
+                for k in (0..9).rev() {
+                    dz = dz * y + z;
+                    z = z * y + c[k];
+                }
+                dz
+            }
+            Section::Circle { .. } => self.eval(y).1,
+        }
+    }
+
+    /// Lateral positions at arc lengths `ds, 2 ds, ..., (n - 1) ds` from `a`
+    /// (mm), in one pass: a circle in closed form, a polynomial section by a
+    /// march in steps of [`ARC_MARCH_STEP_MM`] with the midpoint slope,
+    /// interpolated linearly inside the step that reaches each arc length.
+    fn ys_at_arcs(&self, a: f64, ds: f64, n: usize, out: &mut Vec<f64>) {
+        out.clear();
         match *self {
             Section::Circle { yc, r, .. } => {
                 let t0 = ((a - yc) / r).clamp(-1.0, 1.0).asin();
-                yc + r * (t0 + s / r).sin()
+                out.extend((1..n).map(|i| yc + r * (t0 + ds * i as f64 / r).sin()));
             }
             Section::Polynomial { .. } => {
-                // March with small steps (sections with polynomials are gentle).
-                let mut y = a;
-                let mut acc = 0.0;
-                let h = 1e-3;
-                while acc < s {
-                    let d = self.eval(y + 0.5 * h).1;
-                    let ds = (1.0 + d * d).sqrt() * h;
-                    if acc + ds >= s {
-                        return y + h * (s - acc) / ds;
+                // Sections with polynomials are gentle; one march serves every node.
+                let h = ARC_MARCH_STEP_MM;
+                let (mut y, mut acc) = (a, 0.0);
+                let mut i = 1;
+                while i < n {
+                    let d = self.slope(y + 0.5 * h);
+                    let step = (1.0 + d * d).sqrt() * h;
+                    while i < n && acc + step >= ds * i as f64 {
+                        out.push(y + h * (ds * i as f64 - acc) / step);
+                        i += 1;
                     }
-                    acc += ds;
+                    acc += step;
                     y += h;
                 }
-                y
             }
         }
     }
 }
+
+/// Step of the arc-length march over a polynomial section, mm.
+pub const ARC_MARCH_STEP_MM: f64 = 1e-3;
 
 /// A section with its `[y_start, y_end]` range, mm.
 pub type SectionRange = (f64, f64, Section);
@@ -165,6 +187,7 @@ impl SectionProfile {
             d2z_right: -d2r * 1e3,
         };
         let mut nodes = Vec::new();
+        let mut inner = Vec::new();
         let ns = self.sections.len();
         for (k, &(a, b, sec)) in self.sections.iter().enumerate() {
             // Node at the section start (a join with the previous section, or the first point).
@@ -179,8 +202,8 @@ impl SectionProfile {
             let len = sec.arc_length(a, b);
             let n = (len / ds_mm).ceil().max(1.0) as usize;
             let ds = len / n as f64;
-            for i in 1..n {
-                let y = sec.y_at_arc(a, ds * i as f64);
+            sec.ys_at_arcs(a, ds, n, &mut inner);
+            for &y in &inner {
                 if y > a && y < b {
                     let (z, dz, d2) = sec.eval(y);
                     nodes.push(to_si(y, z, dz, d2, d2));
