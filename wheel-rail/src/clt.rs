@@ -105,7 +105,11 @@ impl ContactLookupTable {
         let mut jumps = Vec::new();
         for w in samples.windows(2) {
             for side in Side::BOTH {
-                find_jumps(pair, side, &w[0], &w[1], &mut jumps, 0)?;
+                if pair.options().reference {
+                    find_jumps(pair, side, &w[0], &w[1], &mut jumps, 0)?;
+                } else {
+                    find_jumps_over_brackets(pair, side, &w[0], &w[1], &mut jumps)?;
+                }
             }
         }
         jumps.sort_by(|a, b| a.y.total_cmp(&b.y));
@@ -220,6 +224,8 @@ impl ContactLookupTable {
     }
 }
 
+/// Recursive bisection of `[a, b]` for jumps of `side`, with full solves
+/// at every midpoint (the reference path).
 fn find_jumps(
     pair: &WheelRailPair,
     side: Side,
@@ -246,4 +252,90 @@ fn find_jumps(
     let m = pair.solve_with_hint(ym, Some(a))?;
     find_jumps(pair, side, a, &m, out, depth + 1)?;
     find_jumps(pair, side, &m, b, out, depth + 1)
+}
+
+/// A solution of the jump bisection and whether it comes from a full
+/// (verified) solve.
+#[derive(Clone, Copy)]
+struct Knot {
+    c: PlanarContact,
+    verified: bool,
+}
+
+/// [`find_jumps`] over the candidates of the bracket: every midpoint is
+/// solved over the contacts of the bracket's two ends only
+/// ([`WheelRailPair::solve_over`]: no full scan of the wheel), and the two
+/// solutions of each located jump are then solved fully from them. Should a
+/// full solve disagree with the tracked one (a third gap minimum that the
+/// ends do not know), the bracket is searched again by [`find_jumps`].
+fn find_jumps_over_brackets(
+    pair: &WheelRailPair,
+    side: Side,
+    a: &PlanarContact,
+    b: &PlanarContact,
+    out: &mut Vec<ContactJump>,
+) -> Result<(), WheelRailError> {
+    let n0 = out.len();
+    let (ka, kb) = (
+        Knot {
+            c: *a,
+            verified: true,
+        },
+        Knot {
+            c: *b,
+            verified: true,
+        },
+    );
+    if !bisect_over(pair, side, &ka, &kb, out, 0)? {
+        out.truncate(n0);
+        find_jumps(pair, side, a, b, out, 0)?;
+    }
+    Ok(())
+}
+
+/// One step of [`find_jumps_over_brackets`]; `Ok(false)` when a full solve
+/// at a located jump disagreed with the tracked solution.
+fn bisect_over(
+    pair: &WheelRailPair,
+    side: Side,
+    a: &Knot,
+    b: &Knot,
+    out: &mut Vec<ContactJump>,
+    depth: usize,
+) -> Result<bool, WheelRailError> {
+    let dw = (a.c.side(side).wheel_y - b.c.side(side).wheel_y).abs();
+    if dw <= JUMP_PROBE_MM * 1e-3 {
+        return Ok(true);
+    }
+    let width = b.c.pose.y - a.c.pose.y;
+    if width <= JUMP_RESOLUTION_M || depth > 64 {
+        let verify = |k: &Knot| -> Result<Option<PlanarContact>, WheelRailError> {
+            if k.verified {
+                return Ok(Some(k.c));
+            }
+            let full = pair.solve_with_hint(k.c.pose.y, Some(&k.c))?;
+            let same = Side::BOTH
+                .iter()
+                .all(|&s| (full.side(s).wheel_y - k.c.side(s).wheel_y).abs() < 1e-9);
+            Ok(same.then_some(full))
+        };
+        let (Some(below), Some(above)) = (verify(a)?, verify(b)?) else {
+            return Ok(false);
+        };
+        out.push(ContactJump {
+            side,
+            y: 0.5 * (a.c.pose.y + b.c.pose.y),
+            below,
+            above,
+        });
+        return Ok(true);
+    }
+    let ym = 0.5 * (a.c.pose.y + b.c.pose.y);
+    let roll = 0.5 * (a.c.pose.roll + b.c.pose.roll);
+    let m = Knot {
+        c: pair.solve_over(ym, roll, &[&a.c, &b.c])?,
+        verified: false,
+    };
+    Ok(bisect_over(pair, side, a, &m, out, depth + 1)?
+        && bisect_over(pair, side, &m, b, out, depth + 1)?)
 }

@@ -4,6 +4,7 @@
 //!   (smooth arc-length splines, the built-in S1002 and UIC60, file loading).
 //! * [`placement`]: where the profiles sit in the track cross-section
 //!   (r0, back-to-back, gauge, cant).
+//! * [`canted`]: the canted rail and its inversion (shared by every contact geometry).
 //! * [`planar`], [`clt`], [`conicity`]: zero-yaw rigid contact geometry, the
 //!   contact lookup table (paper Sect. 3.1, Eq. 4) and equivalent conicity.
 //! * [`track`], [`irregularity`]: track centreline geometry and rail irregularities.
@@ -13,6 +14,7 @@
 //! named so (`y_mm`).
 
 pub mod builtin;
+pub mod canted;
 pub mod clt;
 pub mod conicity;
 pub mod creep;

@@ -41,12 +41,19 @@
 //! ```
 
 use crate::WheelRailError;
+use crate::canted::{CantedRail, InversionOptions};
 use crate::placement::{Placement, PlacementParams, Side, WheelsetPose};
 use crate::profile::{Profile, ProfilePoint};
 
 /// Steepest canted rail slope |dZ/dY| kept (about 88.9 deg); steeper side
 /// faces are clipped off (see [`WheelRailPair::new`]).
 pub const MAX_CANTED_SLOPE: f64 = 50.0;
+
+/// Half-width of the wheel coordinate window scanned around the known
+/// candidates when the CLT bisects a jump bracket, m (the conformal R13
+/// flange root and the flank roll-over hold nearly equal gap minima within
+/// about 0.7 mm of each other).
+pub const BRACKET_SCAN_MARGIN: f64 = 1.5e-3;
 
 /// Options of the contact search.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,6 +65,13 @@ pub struct SearchOptions {
     pub scan_step: f64,
     /// Convergence tolerance on the gap difference of the two sides, m.
     pub gap_tolerance: f64,
+    /// The slow reference path, kept to test the fast one against: the gap
+    /// scan inverts the canted rail exactly at every wheel point (instead of
+    /// reading its sign from the canted-rail table), and the CLT bisects
+    /// every jump with full solves (instead of solves over the candidates of
+    /// the bracket's ends, verified at the final bracket). Same answers to
+    /// round-off, at many times the cost.
+    pub reference: bool,
 }
 
 impl Default for SearchOptions {
@@ -65,6 +79,7 @@ impl Default for SearchOptions {
         Self {
             scan_step: 1e-4,
             gap_tolerance: 1e-14,
+            reference: false,
         }
     }
 }
@@ -180,6 +195,7 @@ pub struct GapPoint {
 struct Hints {
     wheel: usize,
     rail: usize,
+    table: usize,
     sin_cos: (f64, f64),
 }
 
@@ -197,13 +213,10 @@ struct Candidate {
 #[derive(Clone, Debug)]
 pub struct WheelRailPair {
     wheel: Profile,
-    rail: Profile,
+    /// The rail with its cant, over its usable (clipped) range.
+    canted: CantedRail,
     placement: Placement,
     options: SearchOptions,
-    /// Range of u = cos*y_r - sin*z_r(y_r) over the rail (monotone in y_r), m.
-    u_range: (f64, f64),
-    /// Usable rail profile range (y_r), m.
-    rail_clip: (f64, f64),
 }
 
 impl WheelRailPair {
@@ -226,9 +239,11 @@ impl WheelRailPair {
         // tangent is less steep than MAX_CANTED_SLOPE; scanning outward from
         // the rail top keeps the running surface.
         let top = placement.rail_top_profile_y();
-        let steep = |y: f64| {
-            let d = c - s * rail.slope(y);
-            d <= 0.0 || (s + c * rail.slope(y)).abs() / d > MAX_CANTED_SLOPE
+        let mut hint = rail.locate(top);
+        let mut steep = |y: f64| {
+            let dz = rail.eval_with_hint(y, &mut hint).dz;
+            let d = c - s * dz;
+            d <= 0.0 || (s + c * dz).abs() / d > MAX_CANTED_SLOPE
         };
         let n = 20_000;
         let mut clip = (a, b);
@@ -255,15 +270,12 @@ impl WheelRailPair {
                 ),
             });
         }
-        let (a, b) = clip;
-        let u_range = (c * a - s * rail.height(a), c * b - s * rail.height(b));
+        let canted = CantedRail::new(rail, &placement, clip)?;
         Ok(Self {
             wheel,
-            rail,
+            canted,
             placement,
             options: SearchOptions::default(),
-            rail_clip: clip,
-            u_range,
         })
     }
 
@@ -280,7 +292,12 @@ impl WheelRailPair {
 
     /// The rail profile (rail profile frame, untilted).
     pub fn rail(&self) -> &Profile {
-        &self.rail
+        self.canted.profile()
+    }
+
+    /// The canted rail (inversion and tables over the usable range).
+    pub fn canted_rail(&self) -> &CantedRail {
+        &self.canted
     }
 
     /// The placement (transforms to wheelset and track frames).
@@ -290,7 +307,7 @@ impl WheelRailPair {
 
     /// Usable rail profile range `(y_min, y_max)` after clipping, m (rail profile frame).
     pub fn rail_range(&self) -> (f64, f64) {
-        self.rail_clip
+        self.canted.range()
     }
 
     /// Search options in use.
@@ -300,10 +317,16 @@ impl WheelRailPair {
 
     /// Rail profile coordinate of the rail point at track lateral position
     /// `y_track` (m) on `side`, or `None` where the rail has no surface.
-    /// Newton from `guess` (m), safeguarded by bisection.
+    /// Newton from the canted-rail table's value (from `guess`, m, on the
+    /// reference path), safeguarded by bisection.
     pub fn rail_y_below(&self, side: Side, y_track: f64, guess: f64) -> Option<f64> {
-        let mut hint = self.rail.locate(guess);
-        self.rail_below(side, y_track, guess, &mut hint)
+        let mut hints = Hints {
+            wheel: 0,
+            rail: self.rail().locate(guess),
+            table: 0,
+            sin_cos: (0.0, 1.0),
+        };
+        self.rail_below(side, y_track, guess, &mut hints)
             .map(|r| r.0)
     }
 
@@ -313,42 +336,26 @@ impl WheelRailPair {
         side: Side,
         y_track: f64,
         guess: f64,
-        hint: &mut usize,
+        hints: &mut Hints,
     ) -> Option<(f64, ProfilePoint)> {
-        let (c, s) = self.placement.cant_cos_sin();
-        let u = side.sign() * y_track - self.placement.rail_origin_y();
-        if u < self.u_range.0 || u > self.u_range.1 {
+        let u = self.canted.u_at(side, y_track);
+        let (ua, ub) = self.canted.u_range();
+        if u < ua || u > ub {
             return None;
         }
-        let (mut lo, mut hi) = self.rail_clip;
-        let mut y = guess.clamp(lo, hi);
-        for k in 0..100 {
-            let p = self.rail.eval_with_hint(y, hint);
-            let f = c * y - s * p.z - u;
-            if k == 0 && f.abs() > 1e-3 {
-                // Far guess (first point of a scan): restart from the small-cant estimate.
-                y = (u / c).clamp(lo, hi);
-                continue;
-            }
-            if f.abs() <= 1e-17 {
-                return Some((y, p));
-            }
-            if f > 0.0 {
-                hi = y;
-            } else {
-                lo = y;
-            }
-            let df = c - s * p.dz;
-            let mut yn = y - f / df;
-            if !(yn >= lo && yn <= hi) {
-                yn = 0.5 * (lo + hi);
-            }
-            if (yn - y).abs() <= 2e-16 {
-                return Some((y, p));
-            }
-            y = yn;
-        }
-        Some((y, self.rail.eval(y)))
+        let guess = if self.options.reference {
+            guess
+        } else {
+            self.canted.guess(u, &mut hints.table)
+        };
+        let mut evals = 0;
+        self.canted.invert(
+            u,
+            guess,
+            &mut hints.rail,
+            &InversionOptions::PLANAR,
+            &mut evals,
+        )
     }
 
     /// Vertical gap (track frame) between the wheel point with wheel
@@ -363,7 +370,8 @@ impl WheelRailPair {
     ) -> Option<GapPoint> {
         let mut hints = Hints {
             wheel: self.wheel.locate(wheel_y),
-            rail: self.rail.locate(rail_guess),
+            rail: self.rail().locate(rail_guess),
+            table: 0,
             sin_cos: pose.roll.sin_cos(),
         };
         self.gap_hinted(side, pose, wheel_y, rail_guess, &mut hints)
@@ -389,7 +397,7 @@ impl WheelRailPair {
         let dzw = sr * sg + cr * w.dz;
         let d2yw = -sr * w.d2z;
         let d2zw = cr * w.d2z;
-        let (y_r, r) = self.rail_below(side, yw, rail_guess, &mut hints.rail)?;
+        let (y_r, r) = self.rail_below(side, yw, rail_guess, hints)?;
         let (cc, sc) = pl.cant_cos_sin();
         let zr = pl.rail_origin_z() + sc * y_r + cc * r.z;
         let dyr = sg * (cc - sc * r.dz);
@@ -430,7 +438,8 @@ impl WheelRailPair {
         let mut best = None;
         let mut hints = Hints {
             wheel: self.wheel.locate(x),
-            rail: self.rail.locate(guess),
+            rail: self.rail().locate(guess),
+            table: 0,
             sin_cos: pose.roll.sin_cos(),
         };
         for _ in 0..100 {
@@ -461,29 +470,138 @@ impl WheelRailPair {
         best
     }
 
-    /// Full scan of one side: all local minima of the gap (z = 0 in `pose` is
-    /// not required: gaps are for the pose given).
-    fn scan(&self, side: Side, pose: &WheelsetPose, out: &mut Vec<Candidate>) {
-        out.clear();
+    /// The scan grid of one side for a pose: `(first, last, intervals)`;
+    /// `None` where no wheel point is above the rail.
+    fn scan_grid(&self, side: Side, pose: &WheelsetPose) -> Option<(f64, f64, usize)> {
         // Only the part of the wheel above the rail matters: y_w such that the
         // wheel point's track Y is within the rail's, with a margin for roll
         // (|dY| <= |sin roll| * (r0 + flange height) + profile heights).
         let (wa, wb) = self.wheel.y_range();
+        let (ua, ub) = self.canted.u_range();
         let yc = self.placement.rail_origin_y();
         let shift = side.sign() * pose.y + self.placement.tape_circle_y();
         let margin = 2e-3 + 2.0 * pose.roll.sin().abs() * self.placement.r0();
-        let wa = wa.max(yc + self.u_range.0 - shift - margin);
-        let wb = wb.min(yc + self.u_range.1 - shift + margin);
+        let wa = wa.max(yc + ua - shift - margin);
+        let wb = wb.min(yc + ub - shift + margin);
         if wb <= wa {
-            return;
+            return None;
         }
         let n = ((wb - wa) / self.options.scan_step).ceil().max(1.0) as usize;
+        Some((wa, wb, n))
+    }
+
+    /// Full scan of one side: all local minima of the gap (z = 0 in `pose` is
+    /// not required: gaps are for the pose given).
+    ///
+    /// The sign of dG at each grid point comes from the canted-rail table
+    /// (no inversion; [`CantedRail::surface`]); the exact gap is evaluated
+    /// only where a minimum is refined or a boundary minimum is recorded.
+    fn scan(&self, side: Side, pose: &WheelsetPose, out: &mut Vec<Candidate>) {
+        self.scan_in(side, pose, None, out);
+    }
+
+    /// [`Self::scan`] restricted to the points of its grid that cover the
+    /// wheel coordinates `window` (m): the same minima as the full scan
+    /// inside the window (the reference path scans the whole wheel).
+    fn scan_in(
+        &self,
+        side: Side,
+        pose: &WheelsetPose,
+        window: Option<(f64, f64)>,
+        out: &mut Vec<Candidate>,
+    ) {
+        if self.options.reference {
+            self.scan_exact(side, pose, out);
+            return;
+        }
+        out.clear();
+        let Some((wa, wb, n)) = self.scan_grid(side, pose) else {
+            return;
+        };
+        let h = (wb - wa) / n as f64;
+        let (i_lo, i_hi) = match window {
+            Some((a, b)) => {
+                let idx = |w: f64| ((w - wa) / h).clamp(0.0, n as f64);
+                (idx(a).floor() as usize, idx(b).ceil() as usize)
+            }
+            None => (0, n),
+        };
+        if i_hi <= i_lo {
+            return;
+        }
+        let pl = &self.placement;
+        let sg = side.sign();
+        let (sr, cr) = pose.roll.sin_cos();
+        let mut wheel_hint = self.wheel.locate(wa + h * i_lo as f64);
+        let mut table_hint = 0;
+        // Wheel coordinate and dG of the previous grid point (None: off the rail).
+        let mut prev: Option<(f64, f64)> = None;
+        let exact = |x: f64| self.gap_at(side, pose, x, 0.0);
+        for i in i_lo..=i_hi {
+            let x = if i == n { wb } else { wa + h * i as f64 };
+            let w = self.wheel.eval_with_hint(x, &mut wheel_hint);
+            let pw = pl.wheel_to_wheelset(side, x, w.z);
+            let yw = pose.y + cr * pw[0] - sr * pw[1];
+            let dyw = cr * sg - sr * w.dz;
+            let dzw = sr * sg + cr * w.dz;
+            let g = self
+                .canted
+                .surface(self.canted.u_at(side, yw), &mut table_hint)
+                .map(|r| (x, dzw - sg * r.dz * dyw));
+            match (prev, g) {
+                (Some(p), Some(g)) => {
+                    if p.1 < 0.0
+                        && g.1 >= 0.0
+                        && let Some(r) = self.refine(side, pose, p.0, g.0, 0.0)
+                    {
+                        out.push(Candidate::from_gap(&r, false));
+                    }
+                }
+                (Some(p), None) => {
+                    // Left the rail (or the wheel end) while descending: boundary minimum.
+                    if p.1 < 0.0
+                        && let Some(e) = exact(p.0)
+                    {
+                        out.push(Candidate::from_gap(&e, true));
+                    }
+                }
+                (None, Some(g)) => {
+                    // Entered the rail (or the wheel start) while ascending:
+                    // boundary minimum (unless this is a window's first point).
+                    if g.1 > 0.0
+                        && (i > i_lo || i_lo == 0)
+                        && let Some(e) = exact(g.0)
+                    {
+                        out.push(Candidate::from_gap(&e, true));
+                    }
+                }
+                (None, None) => {}
+            }
+            if let Some(g) = g
+                && i == n
+                && g.1 < 0.0
+                && let Some(e) = exact(g.0)
+            {
+                out.push(Candidate::from_gap(&e, true));
+            }
+            prev = g;
+        }
+    }
+
+    /// [`Self::scan`] with the exact rail inversion at every grid point (the
+    /// reference path).
+    fn scan_exact(&self, side: Side, pose: &WheelsetPose, out: &mut Vec<Candidate>) {
+        out.clear();
+        let Some((wa, wb, n)) = self.scan_grid(side, pose) else {
+            return;
+        };
         let h = (wb - wa) / n as f64;
         let mut prev: Option<GapPoint> = None;
         let mut guess = 0.0;
         let mut hints = Hints {
             wheel: self.wheel.locate(wa),
             rail: 0,
+            table: 0,
             sin_cos: pose.roll.sin_cos(),
         };
         for i in 0..=n {
@@ -546,7 +664,8 @@ impl WheelRailPair {
         let h = self.options.scan_step;
         let mut hints = Hints {
             wheel: self.wheel.locate(c.wheel_y),
-            rail: self.rail.locate(c.rail_y),
+            rail: self.rail().locate(c.rail_y),
+            table: 0,
             sin_cos: pose.roll.sin_cos(),
         };
         let g0 = self.gap_hinted(side, pose, c.wheel_y, c.rail_y, &mut hints)?;
@@ -594,113 +713,55 @@ impl WheelRailPair {
             });
         }
         let mut info = SolveInfo::default();
-        let mut roll = hint.map_or(0.0, |h| h.pose.roll);
+        let roll = hint.map_or(0.0, |h| h.pose.roll);
         let mut cand_l = Vec::with_capacity(16);
         let mut cand_r = Vec::with_capacity(16);
-        let mut full_l = Vec::with_capacity(16);
-        let mut full_r = Vec::with_capacity(16);
         let pose0 = |roll: f64| WheelsetPose { y, z: 0.0, roll };
         if let Some(h) = hint {
             // Continuation: start from the hint's contact and second candidate;
             // the verification scans below find anything else.
-            for (side, cands) in [(Side::Left, &mut cand_l), (Side::Right, &mut cand_r)] {
-                let sc = h.side(side);
-                let seeds = [
-                    Some((sc.wheel_y, sc.rail_y)),
-                    sc.second.map(|s| (s.wheel_y, s.rail_y)),
-                ];
-                for (wheel_y, rail_y) in seeds.into_iter().flatten() {
-                    cands.push(Candidate {
-                        wheel_y,
-                        rail_y,
-                        gap: 0.0,
-                        dgap_droll: 0.0,
-                        boundary: false,
-                    });
-                }
-            }
+            push_seeds(&[h], &mut cand_l, &mut cand_r);
         } else {
             self.scan(Side::Left, &pose0(roll), &mut cand_l);
             self.scan(Side::Right, &pose0(roll), &mut cand_r);
             info.full_scans += 2;
         }
+        self.solve_from(y, roll, cand_l, cand_r, [None, None], info)
+    }
+
+    /// Steps 2 and 3 of the module docs from the candidates `cand_l`,
+    /// `cand_r` and roll `roll`, the verifying scans restricted to the wheel
+    /// coordinate windows `windows` (left, right; `None`: the whole wheel).
+    fn solve_from(
+        &self,
+        y: f64,
+        mut roll: f64,
+        mut cand_l: Vec<Candidate>,
+        mut cand_r: Vec<Candidate>,
+        windows: [Option<(f64, f64)>; 2],
+        mut info: SolveInfo,
+    ) -> Result<PlanarContact, WheelRailError> {
+        let mut full_l = Vec::with_capacity(16);
+        let mut full_r = Vec::with_capacity(16);
+        let pose0 = |roll: f64| WheelsetPose { y, z: 0.0, roll };
         for outer in 0..6 {
             // After repeated disagreement between tracked and scanned minima
             // (several nearly equal minima trading places), every evaluation
             // of h uses full scans: slower, but h is then the exact global one.
             let full_mode = outer >= 3;
-            // Newton on h(roll) = m_L - m_R with bracketing.
-            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            let mut converged = false;
-            for _ in 0..200 {
-                info.roll_iterations += 1;
-                let pose = pose0(roll);
-                let (ml, mr) = if full_mode {
-                    self.scan(Side::Left, &pose, &mut cand_l);
-                    self.scan(Side::Right, &pose, &mut cand_r);
-                    info.full_scans += 2;
-                    (min_gap(&cand_l), min_gap(&cand_r))
-                } else {
-                    (
-                        self.track_all(Side::Left, &pose, &mut cand_l),
-                        self.track_all(Side::Right, &pose, &mut cand_r),
-                    )
-                };
-                let (ml, mr) = match (ml, mr) {
-                    (Some(l), Some(r)) => (l, r),
-                    _ => {
-                        // Every tracked candidate left the rail: rescan this pose.
-                        self.scan(Side::Left, &pose, &mut cand_l);
-                        self.scan(Side::Right, &pose, &mut cand_r);
-                        info.full_scans += 2;
-                        match (min_gap(&cand_l), min_gap(&cand_r)) {
-                            (Some(l), Some(r)) => (l, r),
-                            _ => {
-                                return Err(WheelRailError::NoConvergence {
-                                    what: "planar contact: no wheel point above a rail".into(),
-                                    y_mm: y * 1e3,
-                                });
-                            }
-                        }
-                    }
-                };
-                let hval = ml.gap - mr.gap;
-                info.residual = hval.abs();
-                if hval.abs() <= self.options.gap_tolerance {
-                    converged = true;
-                    break;
-                }
-                if hval < 0.0 {
-                    lo = lo.max(roll);
-                } else {
-                    hi = hi.min(roll);
-                }
-                let dh = ml.dgap_droll - mr.dgap_droll;
-                let mut rn = roll - hval / dh;
-                let step_max = 0.01;
-                if !rn.is_finite() {
-                    rn = roll;
-                }
-                rn = rn.clamp(roll - step_max, roll + step_max);
-                if lo.is_finite() && hi.is_finite() && !(rn > lo && rn < hi) {
-                    rn = 0.5 * (lo + hi);
-                }
-                if rn == roll || (lo.is_finite() && hi.is_finite() && hi - lo < 1e-16) {
-                    converged = true;
-                    break;
-                }
-                roll = rn;
-            }
-            if !converged {
-                return Err(WheelRailError::NoConvergence {
-                    what: "planar contact: roll iteration".into(),
-                    y_mm: y * 1e3,
-                });
-            }
+            self.roll_newton(
+                y,
+                &mut roll,
+                &mut cand_l,
+                &mut cand_r,
+                full_mode,
+                windows,
+                &mut info,
+            )?;
             // Verify with full scans at the converged roll.
             let pose = pose0(roll);
-            self.scan(Side::Left, &pose, &mut full_l);
-            self.scan(Side::Right, &pose, &mut full_r);
+            self.scan_in(Side::Left, &pose, windows[0], &mut full_l);
+            self.scan_in(Side::Right, &pose, windows[1], &mut full_r);
             info.full_scans += 2;
             let ml = min_gap(&cand_l).unwrap();
             let mr = min_gap(&cand_r).unwrap();
@@ -711,26 +772,7 @@ impl WheelRailPair {
             let ok_r = fr.is_some_and(|f| f.gap >= mr.gap - tol);
             if (ok_l && ok_r) || full_mode {
                 // Merge tracked candidates into the full lists (they are the refined global ones).
-                let z = -ml.gap;
-                let pose = WheelsetPose { y, z, roll };
-                let left = self.side_contact(Side::Left, &pose, &ml, &full_l)?;
-                let right = self.side_contact(Side::Right, &pose, &mr, &full_r)?;
-                // Implicit derivatives: dG = -slope dy + dz + dG/droll droll = 0 per side.
-                let (sl, sr) = (
-                    -left.normal[0] / left.normal[1],
-                    -right.normal[0] / right.normal[1],
-                );
-                let det = mr.dgap_droll - ml.dgap_droll;
-                let droll_dy = (sr - sl) / det;
-                let dz_dy = sl - ml.dgap_droll * droll_dy;
-                return Ok(PlanarContact {
-                    pose,
-                    left,
-                    right,
-                    dz_dy,
-                    droll_dy,
-                    info,
-                });
+                return self.assemble(y, roll, &ml, &mr, &full_l, &full_r, info);
             }
             // A lower minimum exists: iterate again over the union of both sets.
             cand_l.extend_from_slice(&full_l);
@@ -739,6 +781,144 @@ impl WheelRailPair {
         Err(WheelRailError::NoConvergence {
             what: "planar contact: global minimum kept changing".into(),
             y_mm: y * 1e3,
+        })
+    }
+
+    /// Solves at `y` from the contacts and second candidates of `seeds`,
+    /// from roll `roll`, with the verifying scans restricted to
+    /// [`BRACKET_SCAN_MARGIN`] around the seeds' wheel positions on each
+    /// side (not the whole wheel). Used by the CLT's jump bisection between
+    /// two solutions that bracket the jump.
+    pub(crate) fn solve_over(
+        &self,
+        y: f64,
+        roll: f64,
+        seeds: &[&PlanarContact],
+    ) -> Result<PlanarContact, WheelRailError> {
+        let mut cand_l = Vec::with_capacity(8);
+        let mut cand_r = Vec::with_capacity(8);
+        push_seeds(seeds, &mut cand_l, &mut cand_r);
+        let window = |c: &[Candidate]| {
+            let (a, b) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                (a.min(c.wheel_y), b.max(c.wheel_y))
+            });
+            Some((a - BRACKET_SCAN_MARGIN, b + BRACKET_SCAN_MARGIN))
+        };
+        let windows = [window(&cand_l), window(&cand_r)];
+        self.solve_from(y, roll, cand_l, cand_r, windows, SolveInfo::default())
+    }
+
+    /// Newton on h(roll) = m_L - m_R with bracketing (step 2 of the module
+    /// docs), over the tracked candidates (full scans in `full_mode`).
+    /// Returns the lowest candidate of each side at the converged roll.
+    fn roll_newton(
+        &self,
+        y: f64,
+        roll: &mut f64,
+        cand_l: &mut Vec<Candidate>,
+        cand_r: &mut Vec<Candidate>,
+        full_mode: bool,
+        windows: [Option<(f64, f64)>; 2],
+        info: &mut SolveInfo,
+    ) -> Result<(Candidate, Candidate), WheelRailError> {
+        let pose0 = |roll: f64| WheelsetPose { y, z: 0.0, roll };
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for _ in 0..200 {
+            info.roll_iterations += 1;
+            let pose = pose0(*roll);
+            let (ml, mr) = if full_mode {
+                self.scan_in(Side::Left, &pose, windows[0], cand_l);
+                self.scan_in(Side::Right, &pose, windows[1], cand_r);
+                info.full_scans += 2;
+                (min_gap(cand_l), min_gap(cand_r))
+            } else {
+                (
+                    self.track_all(Side::Left, &pose, cand_l),
+                    self.track_all(Side::Right, &pose, cand_r),
+                )
+            };
+            let (ml, mr) = match (ml, mr) {
+                (Some(l), Some(r)) => (l, r),
+                _ => {
+                    // Every tracked candidate left the rail: rescan this pose.
+                    self.scan_in(Side::Left, &pose, windows[0], cand_l);
+                    self.scan_in(Side::Right, &pose, windows[1], cand_r);
+                    info.full_scans += 2;
+                    match (min_gap(cand_l), min_gap(cand_r)) {
+                        (Some(l), Some(r)) => (l, r),
+                        _ => {
+                            return Err(WheelRailError::NoConvergence {
+                                what: "planar contact: no wheel point above a rail".into(),
+                                y_mm: y * 1e3,
+                            });
+                        }
+                    }
+                }
+            };
+            let hval = ml.gap - mr.gap;
+            info.residual = hval.abs();
+            if hval.abs() <= self.options.gap_tolerance {
+                return Ok((ml, mr));
+            }
+            if hval < 0.0 {
+                lo = lo.max(*roll);
+            } else {
+                hi = hi.min(*roll);
+            }
+            let dh = ml.dgap_droll - mr.dgap_droll;
+            let mut rn = *roll - hval / dh;
+            let step_max = 0.01;
+            if !rn.is_finite() {
+                rn = *roll;
+            }
+            rn = rn.clamp(*roll - step_max, *roll + step_max);
+            if lo.is_finite() && hi.is_finite() && !(rn > lo && rn < hi) {
+                rn = 0.5 * (lo + hi);
+            }
+            if rn == *roll || (lo.is_finite() && hi.is_finite() && hi - lo < 1e-16) {
+                return Ok((ml, mr));
+            }
+            *roll = rn;
+        }
+        Err(WheelRailError::NoConvergence {
+            what: "planar contact: roll iteration".into(),
+            y_mm: y * 1e3,
+        })
+    }
+
+    /// The solution at `y` and the converged `roll` with the lowest
+    /// candidates `ml`, `mr` (second candidates from `all_l`, `all_r`) and
+    /// the slopes of the allowed motion.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        &self,
+        y: f64,
+        roll: f64,
+        ml: &Candidate,
+        mr: &Candidate,
+        all_l: &[Candidate],
+        all_r: &[Candidate],
+        info: SolveInfo,
+    ) -> Result<PlanarContact, WheelRailError> {
+        let z = -ml.gap;
+        let pose = WheelsetPose { y, z, roll };
+        let left = self.side_contact(Side::Left, &pose, ml, all_l)?;
+        let right = self.side_contact(Side::Right, &pose, mr, all_r)?;
+        // Implicit derivatives: dG = -slope dy + dz + dG/droll droll = 0 per side.
+        let (sl, sr) = (
+            -left.normal[0] / left.normal[1],
+            -right.normal[0] / right.normal[1],
+        );
+        let det = mr.dgap_droll - ml.dgap_droll;
+        let droll_dy = (sr - sl) / det;
+        let dz_dy = sl - ml.dgap_droll * droll_dy;
+        Ok(PlanarContact {
+            pose,
+            left,
+            right,
+            dz_dy,
+            droll_dy,
+            info,
         })
     }
 
@@ -781,7 +961,7 @@ impl WheelRailPair {
                 profile: if at_wheel_end {
                     self.wheel.name()
                 } else {
-                    self.rail.name()
+                    self.rail().name()
                 }
                 .to_string(),
                 side: format!("{side:?}").to_lowercase(),
@@ -793,7 +973,7 @@ impl WheelRailPair {
             .gap_at(side, pose, c.wheel_y, c.rail_y)
             .expect("refined candidate lies on the rail");
         let w = self.wheel.eval(c.wheel_y);
-        let r = self.rail.eval(g.rail_y);
+        let r = self.rail().eval(g.rail_y);
         let pl = &self.placement;
         let point = pl.rail_to_track(side, g.rail_y, r.z);
         let n = (1.0 + g.rail_slope * g.rail_slope).sqrt();
@@ -831,6 +1011,32 @@ impl Candidate {
             gap: g.gap,
             dgap_droll: g.dgap_droll,
             boundary,
+        }
+    }
+}
+
+/// Candidates from the contacts and second candidates of solutions at
+/// nearby displacements (duplicates within 1e-9 m dropped).
+fn push_seeds(seeds: &[&PlanarContact], cand_l: &mut Vec<Candidate>, cand_r: &mut Vec<Candidate>) {
+    for (side, cands) in [(Side::Left, cand_l), (Side::Right, cand_r)] {
+        let points = seeds.iter().flat_map(|h| {
+            let sc = h.side(side);
+            [
+                Some((sc.wheel_y, sc.rail_y)),
+                sc.second.map(|s| (s.wheel_y, s.rail_y)),
+            ]
+        });
+        for (wheel_y, rail_y) in points.flatten() {
+            if cands.iter().any(|c| (c.wheel_y - wheel_y).abs() < 1e-9) {
+                continue;
+            }
+            cands.push(Candidate {
+                wheel_y,
+                rail_y,
+                gap: 0.0,
+                dgap_droll: 0.0,
+                boundary: false,
+            });
         }
     }
 }

@@ -327,7 +327,7 @@ impl Profile {
     }
 
     #[inline]
-    fn eval_interval(&self, i: usize, y: f64) -> ProfilePoint {
+    pub(crate) fn eval_interval(&self, i: usize, y: f64) -> ProfilePoint {
         let c = &self.coef[i];
         let t = y - self.knots[i];
         let z = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));

@@ -164,3 +164,76 @@ fn builtin_profiles_match_the_reference() {
     assert!(d[0] == 0.0, "evaluation points differ by {:e} m", d[0]);
     assert!(d[1] <= 1e-18 && d[2] <= 1e-14 && d[3] <= 1e-10, "{d:?}");
 }
+
+/// Tolerances of the CLT comparison per column of [`CONTACT_COLUMNS`]:
+/// lengths 1e-12 m (a picometre; round-off is 1e-14 m on contact positions
+/// that Newton fixes where the gap is flat), roll 1e-12 rad, normals 1e-10
+/// (position round-off times the flange curvature, ~100 1/m), motion slopes
+/// 1e-8, curvatures 1e-6 1/m (second derivatives, which change by 1e3 1/m
+/// per mm near a section join).
+fn clt_tolerance(column: &str) -> f64 {
+    match column {
+        "y" | "z" | "l_wheel_y" | "l_rail_y" | "l_point_y" | "l_point_z" | "l_radius"
+        | "l_gap2" | "l_wheel_y2" | "r_wheel_y" | "r_rail_y" | "r_point_y" | "r_point_z"
+        | "r_radius" | "r_gap2" | "r_wheel_y2" => 1e-12,
+        "roll" => 1e-12,
+        "l_normal_y" | "r_normal_y" => 1e-10,
+        "dz_dy" | "droll_dy" => 1e-8,
+        _ => 1e-6,
+    }
+}
+
+fn check_clt(label: &str, new: &[(String, Vec<f64>)], old: &[(String, Vec<f64>)]) {
+    let d = max_diffs(new, old);
+    let names: Vec<&str> = CONTACT_COLUMNS.split(',').collect();
+    let mut report = String::new();
+    for (name, v) in names.iter().zip(&d) {
+        write!(report, " {name} {v:.1e}").unwrap();
+    }
+    println!("{label}: largest differences:{report}");
+    for (name, v) in names.iter().zip(&d) {
+        assert!(*v <= clt_tolerance(name), "{label}: {name} differs by {v:e}");
+    }
+}
+
+#[test]
+fn clt_matches_the_stored_reference() {
+    let t = ContactLookupTable::build(&pair(), -Y_HALF, Y_HALF, DY).unwrap();
+    let jumps: Vec<String> = t.jumps().iter().map(|j| format!("{:.4}", j.y * 1e3)).collect();
+    println!("jumps at {jumps:?} mm");
+    let old: Vec<_> = read_reference()
+        .into_iter()
+        .filter(|r| !r.0.starts_with("profile"))
+        .collect();
+    check_clt("fast vs stored", &clt_rows(&t), &old);
+}
+
+#[test]
+fn fast_clt_matches_the_reference_path() {
+    use wheel_rail::planar::SearchOptions;
+    let slow = pair().with_options(SearchOptions {
+        reference: true,
+        ..SearchOptions::default()
+    });
+    for (a, b, dy) in [(-Y_HALF, Y_HALF, DY), (-12e-3, 12e-3, 0.05e-3)] {
+        let fast = ContactLookupTable::build(&pair(), a, b, dy).unwrap();
+        let reference = ContactLookupTable::build(&slow, a, b, dy).unwrap();
+        let all = |t: &ContactLookupTable| -> Vec<(String, Vec<f64>)> {
+            t.samples()
+                .iter()
+                .map(|s| ("sample".to_string(), contact_fields(s)))
+                .chain(t.jumps().iter().flat_map(|j| {
+                    [
+                        ("below".to_string(), contact_fields(&j.below)),
+                        ("above".to_string(), contact_fields(&j.above)),
+                    ]
+                }))
+                .collect()
+        };
+        check_clt(
+            &format!("fast vs reference path, dy = {} mm", dy * 1e3),
+            &all(&fast),
+            &all(&reference),
+        );
+    }
+}
