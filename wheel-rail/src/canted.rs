@@ -232,6 +232,21 @@ impl CantedRail {
         &self.profile
     }
 
+    /// Tabulated slope `dZ_c/du` at `u`, or `None` off the usable rail
+    /// (the slope of [`CantedRail::surface`], inlined into marching scans).
+    #[inline(always)]
+    pub(crate) fn surface_slope(&self, u: f64, hint: &mut usize) -> Option<f64> {
+        if u < self.u_range.0 || u > self.u_range.1 {
+            return None;
+        }
+        Some(self.surface.dz_with_hint(u, hint))
+    }
+
+    /// The `Z_c(u)` table (u and heights in m).
+    pub(crate) fn surface_table(&self) -> &Profile {
+        &self.surface
+    }
+
     /// Usable rail profile range `(y_min, y_max)`, m.
     pub fn range(&self) -> (f64, f64) {
         self.range

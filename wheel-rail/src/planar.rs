@@ -55,6 +55,114 @@ pub const MAX_CANTED_SLOPE: f64 = 50.0;
 /// about 0.7 mm of each other).
 pub const BRACKET_SCAN_MARGIN: f64 = 1.5e-3;
 
+/// Grid cells of the top-level blocks of the gap scan.
+const SCAN_BLOCK: usize = 64;
+
+/// Blocks of at most this many grid cells are scanned point by point.
+const SCAN_LEAF: usize = 4;
+
+/// Width of the bins of [`ScanBounds`], m.
+const BOUND_BIN: f64 = 0.25e-3;
+
+/// Rigorous bounds of the first and second derivatives of the wheel profile
+/// (over bins of its coordinate) and of the canted rail `Z_c(u)` (over bins
+/// of `u`), for the block skipping of the gap scan. With G = Z_w(y_w) -
+/// Z_r(Y_w(y_w)) for roll (sin, cos):
+/// d2G = z_w'' (cos + sigma sin Z_c') - Z_c'' (dY_w/dy_w)^2,
+/// dY_w/dy_w = sigma cos - sin z_w'; the signed bounds keep the near
+/// cancellation of the two curvatures on a conformal tread.
+#[derive(Clone, Debug)]
+struct ScanBounds {
+    wheel: BinBounds,
+    rail: BinBounds,
+}
+
+/// `(max |dz|, min d2z, max d2z)` of a profile on uniform bins, with a
+/// sparse table for O(1) queries over any run of bins.
+#[derive(Clone, Debug)]
+struct BinBounds {
+    start: f64,
+    /// `levels[l][i]`: the bounds over bins `i .. i + 2^l`.
+    levels: Vec<Vec<(f64, f64, f64)>>,
+}
+
+fn merge_bounds(a: (f64, f64, f64), b: (f64, f64, f64)) -> (f64, f64, f64) {
+    (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2))
+}
+
+impl BinBounds {
+    fn new(profile: &Profile, a: f64, b: f64) -> Self {
+        let n = (((b - a) / BOUND_BIN).ceil() as usize).max(1);
+        let mut levels = vec![profile.derivative_bounds_on_bins(a, BOUND_BIN, n)];
+        let mut w = 1;
+        while 2 * w <= n {
+            let prev = &levels[levels.len() - 1];
+            let next = (0..=n - 2 * w)
+                .map(|i| merge_bounds(prev[i], prev[i + w]))
+                .collect();
+            levels.push(next);
+            w *= 2;
+        }
+        Self { start: a, levels }
+    }
+
+    /// Bounds over the bins covering `[a, b]` (a <= b).
+    #[inline]
+    fn over(&self, a: f64, b: f64) -> (f64, f64, f64) {
+        let n = self.levels[0].len();
+        // Truncation of a non-negative value is its floor.
+        let idx = |v: f64| (((v - self.start) / BOUND_BIN).max(0.0) as usize).min(n - 1);
+        let (i, j) = (idx(a), idx(b));
+        let len = j - i + 1;
+        let l = (usize::BITS - 1 - len.leading_zeros()) as usize;
+        let lv = &self.levels[l];
+        merge_bounds(lv[i], lv[j + 1 - (1 << l)])
+    }
+}
+
+impl ScanBounds {
+    fn new(wheel: &Profile, canted: &CantedRail) -> Self {
+        let (wa, wb) = wheel.y_range();
+        let (ua, ub) = canted.u_range();
+        Self {
+            wheel: BinBounds::new(wheel, wa, wb),
+            rail: BinBounds::new(canted.surface_table(), ua, ub),
+        }
+    }
+
+    /// Bounds `(min, max)` of d2G over wheel coordinates `[xa, xb]` whose
+    /// rail points lie in `u` within `[ua, ub]`, for roll `(sin, cos)`, and
+    /// `max |Z_c'|` there.
+    fn d2gap(
+        &self,
+        (xa, xb): (f64, f64),
+        (ua, ub): (f64, f64),
+        (sr, cr): (f64, f64),
+    ) -> (f64, f64, f64) {
+        let (dw, aw, bw) = self.wheel.over(xa, xb);
+        let (sm, ar, br) = self.rail.over(ua, ub);
+        // k = cos + sigma sin Z_c' in [k1, k2] (> 0); q = (dY_w)^2 in [q1, q2].
+        let (k1, k2) = (cr - sr.abs() * sm, cr + sr.abs() * sm);
+        let dy = sr.abs() * dw;
+        let (q1, q2) = (((cr - dy).max(0.0)).powi(2), (cr + dy).powi(2));
+        let prod = |a1: f64, a2: f64, b1: f64, b2: f64| {
+            let p = [a1 * b1, a1 * b2, a2 * b1, a2 * b2];
+            (
+                p.iter().copied().fold(f64::INFINITY, f64::min),
+                p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        let (w1, w2) = prod(aw, bw, k1, k2);
+        let (r1, r2) = prod(ar, br, q1, q2);
+        (w1 - r2, w2 - r1, sm)
+    }
+
+    /// `max |z_w'|` over wheel coordinates `[a, b]`.
+    fn wheel_slope(&self, a: f64, b: f64) -> f64 {
+        self.wheel.over(a, b).0
+    }
+}
+
 /// Options of the contact search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SearchOptions {
@@ -217,6 +325,7 @@ pub struct WheelRailPair {
     canted: CantedRail,
     placement: Placement,
     options: SearchOptions,
+    bounds: ScanBounds,
 }
 
 impl WheelRailPair {
@@ -271,11 +380,13 @@ impl WheelRailPair {
             });
         }
         let canted = CantedRail::new(rail, &placement, clip)?;
+        let bounds = ScanBounds::new(&wheel, &canted);
         Ok(Self {
             wheel,
             canted,
             placement,
             options: SearchOptions::default(),
+            bounds,
         })
     }
 
@@ -496,18 +607,26 @@ impl WheelRailPair {
     /// The sign of dG at each grid point comes from the canted-rail table
     /// (no inversion; [`CantedRail::surface`]); the exact gap is evaluated
     /// only where a minimum is refined or a boundary minimum is recorded.
+    /// Blocks of the grid where dG provably keeps its sign (|dG| at the
+    /// block centre above a rigorous bound of |d2G| times the half-width)
+    /// hold no minimum and are skipped ([`ScanBounds`]); the minima found
+    /// are those of the point-by-point scan of the same grid.
     fn scan(&self, side: Side, pose: &WheelsetPose, out: &mut Vec<Candidate>) {
-        self.scan_in(side, pose, None, out);
+        self.scan_in(side, pose, None, f64::INFINITY, out);
     }
 
     /// [`Self::scan`] restricted to the points of its grid that cover the
     /// wheel coordinates `window` (m): the same minima as the full scan
-    /// inside the window (the reference path scans the whole wheel).
+    /// inside the window (the reference path scans the whole wheel). With a
+    /// finite `threshold` (m), blocks where the gap provably exceeds it are
+    /// skipped too: the minima with gaps up to `threshold` are the full
+    /// scan's, higher ones may be missing.
     fn scan_in(
         &self,
         side: Side,
         pose: &WheelsetPose,
         window: Option<(f64, f64)>,
+        threshold: f64,
         out: &mut Vec<Candidate>,
     ) {
         if self.options.reference {
@@ -529,63 +648,237 @@ impl WheelRailPair {
         if i_hi <= i_lo {
             return;
         }
-        let pl = &self.placement;
-        let sg = side.sign();
         let (sr, cr) = pose.roll.sin_cos();
-        let mut wheel_hint = self.wheel.locate(wa + h * i_lo as f64);
+        let (ua, ub) = self.canted.u_range();
+        let grid_x = |i: usize| if i == n { wb } else { wa + h * i as f64 };
+        let mut wheel_hint = self.wheel.locate(grid_x(i_lo));
         let mut table_hint = 0;
-        // Wheel coordinate and dG of the previous grid point (None: off the rail).
-        let mut prev: Option<(f64, f64)> = None;
+        // Separate hints for the block centres (they jump ahead of the leaves).
+        let (mut wheel_hint_c, mut table_hint_c) = (wheel_hint, 0);
+        let eval = |x: f64, wh: &mut usize, th: &mut usize| {
+            self.scan_point(side, pose, (sr, cr), x, wh, th)
+        };
+        let eval_gap = |x: f64, wh: &mut usize, th: &mut usize| {
+            self.scan_point_gap(side, pose, (sr, cr), x, wh, th)
+        };
         let exact = |x: f64| self.gap_at(side, pose, x, 0.0);
-        for i in i_lo..=i_hi {
-            let x = if i == n { wb } else { wa + h * i as f64 };
-            let w = self.wheel.eval_with_hint(x, &mut wheel_hint);
-            let pw = pl.wheel_to_wheelset(side, x, w.z);
-            let yw = pose.y + cr * pw[0] - sr * pw[1];
-            let dyw = cr * sg - sr * w.dz;
-            let dzw = sr * sg + cr * w.dz;
-            let g = self
-                .canted
-                .surface(self.canted.u_at(side, yw), &mut table_hint)
-                .map(|r| (x, dzw - sg * r.dz * dyw));
-            match (prev, g) {
-                (Some(p), Some(g)) => {
-                    if p.1 < 0.0
-                        && g.1 >= 0.0
-                        && let Some(r) = self.refine(side, pose, p.0, g.0, 0.0)
+        // Last scanned grid point: index and (x, dG) (dG None: off the rail).
+        let mut last: Option<(usize, Option<(f64, f64)>)> = None;
+        // Depth-first over blocks of grid points [j, k] (shared ends).
+        let mut stack = [(0usize, 0usize); 64];
+        let mut j0 = i_lo;
+        while j0 < i_hi {
+            let k0 = (j0 + SCAN_BLOCK).min(i_hi);
+            stack[0] = (j0, k0);
+            let mut depth = 1;
+            while depth > 0 {
+                depth -= 1;
+                let (j, k) = stack[depth];
+                // Blocks at the grid's ends hold its boundary candidates: never skipped.
+                let ends = j == 0 || k == n;
+                if k - j > SCAN_LEAF {
+                    // Skip: dG keeps its sign over [x_j, x_k].
+                    let (xj, xk) = (grid_x(j), grid_x(k));
+                    let (xc, r) = (0.5 * (xj + xk), 0.5 * (xk - xj));
+                    if !ends
+                        && let (uc, Some((gc, dgc))) =
+                            eval_gap(xc, &mut wheel_hint_c, &mut table_hint_c)
                     {
-                        out.push(Candidate::from_gap(&r, false));
+                        let dyb = cr + sr.abs() * self.bounds.wheel_slope(xj, xk);
+                        let (u1, u2) = (uc - dyb * r, uc + dyb * r);
+                        if u1 > ua && u2 < ub {
+                            let (lo, hi, smax) = self.bounds.d2gap((xj, xk), (u1, u2), (sr, cr));
+                            let m2 = lo.abs().max(hi.abs());
+                            // Margins: the table's dG is within 1e-9 (1 + |Z_c'|) of the exact one.
+                            let eps = 1e-9 * (1.0 + smax) * dyb;
+                            // No sign change of dG (no minimum at all), a gap
+                            // above the threshold everywhere, or G concave
+                            // (dG decreasing: maxima only).
+                            if dgc.abs() > m2 * r + eps
+                                || gc - dgc.abs() * r - 0.5 * m2 * r * r > threshold + 1e-12
+                                || hi < -2.0 * eps / h
+                            {
+                                continue;
+                            }
+                            if lo > 2.0 * eps / h {
+                                // G convex: dG increasing, at most one change
+                                // from - to +, found by bisection on the grid.
+                                let mut d = |i: usize| {
+                                    eval(grid_x(i), &mut wheel_hint_c, &mut table_hint_c)
+                                        .1
+                                        .unwrap_or(f64::NAN)
+                                };
+                                let (mut a, mut b) = (j, k);
+                                if d(a) < 0.0 && d(b) >= 0.0 {
+                                    while b - a > 1 {
+                                        let c = (a + b) / 2;
+                                        if d(c) < 0.0 {
+                                            a = c;
+                                        } else {
+                                            b = c;
+                                        }
+                                    }
+                                    if let Some(r) =
+                                        self.refine(side, pose, grid_x(a), grid_x(b), 0.0)
+                                    {
+                                        out.push(Candidate::from_gap(&r, false));
+                                    }
+                                }
+                                continue;
+                            }
+                        }
                     }
+                    let m = (j + k) / 2;
+                    // Right half below the left on the stack: left first.
+                    stack[depth] = (m, k);
+                    stack[depth + 1] = (j, m);
+                    depth += 2;
+                    continue;
                 }
-                (Some(p), None) => {
-                    // Left the rail (or the wheel end) while descending: boundary minimum.
-                    if p.1 < 0.0
-                        && let Some(e) = exact(p.0)
-                    {
-                        out.push(Candidate::from_gap(&e, true));
+                // Leaf: scan points j..k, continuing from the last scanned point.
+                let (start, mut prev) = match last {
+                    Some((li, p)) if li == j => (j + 1, p),
+                    _ => (j, None),
+                };
+                for i in start..=k {
+                    let x = grid_x(i);
+                    let g = eval(x, &mut wheel_hint, &mut table_hint).1.map(|d| (x, d));
+                    // A first point after a skipped block (or a window's first
+                    // point) is no boundary; the grid's first point is.
+                    let first = i == start && start == j && i != 0;
+                    match (prev, g) {
+                        (Some(p), Some(g)) => {
+                            if p.1 < 0.0
+                                && g.1 >= 0.0
+                                && let Some(r) = self.refine(side, pose, p.0, g.0, 0.0)
+                            {
+                                out.push(Candidate::from_gap(&r, false));
+                            }
+                        }
+                        (Some(p), None) => {
+                            // Left the rail (or the wheel end) while descending: boundary minimum.
+                            if p.1 < 0.0
+                                && let Some(e) = exact(p.0)
+                            {
+                                out.push(Candidate::from_gap(&e, true));
+                            }
+                        }
+                        (None, Some(g)) => {
+                            // Entered the rail (or the wheel start) while ascending: boundary minimum.
+                            if g.1 > 0.0
+                                && !first
+                                && let Some(e) = exact(g.0)
+                            {
+                                out.push(Candidate::from_gap(&e, true));
+                            }
+                        }
+                        (None, None) => {}
                     }
-                }
-                (None, Some(g)) => {
-                    // Entered the rail (or the wheel start) while ascending:
-                    // boundary minimum (unless this is a window's first point).
-                    if g.1 > 0.0
-                        && (i > i_lo || i_lo == 0)
+                    if let Some(g) = g
+                        && i == n
+                        && g.1 < 0.0
                         && let Some(e) = exact(g.0)
                     {
                         out.push(Candidate::from_gap(&e, true));
                     }
+                    prev = g;
                 }
-                (None, None) => {}
+                last = Some((k, prev));
             }
-            if let Some(g) = g
-                && i == n
-                && g.1 < 0.0
-                && let Some(e) = exact(g.0)
-            {
-                out.push(Candidate::from_gap(&e, true));
-            }
-            prev = g;
+            j0 = k0;
         }
+    }
+
+    /// Track-frame `u` of the wheel point at `x` (m) and dG there from the
+    /// canted-rail table (`None`: off the rail), for roll `(sin, cos)`.
+    #[inline(always)]
+    fn scan_point(
+        &self,
+        side: Side,
+        pose: &WheelsetPose,
+        (sr, cr): (f64, f64),
+        x: f64,
+        wheel_hint: &mut usize,
+        table_hint: &mut usize,
+    ) -> (f64, Option<f64>) {
+        let sg = side.sign();
+        let (wz, wdz) = self.wheel.z_dz_with_hint(x, wheel_hint);
+        let pw = self.placement.wheel_to_wheelset(side, x, wz);
+        let yw = pose.y + cr * pw[0] - sr * pw[1];
+        let dyw = cr * sg - sr * wdz;
+        let dzw = sr * sg + cr * wdz;
+        let u = self.canted.u_at(side, yw);
+        (
+            u,
+            self.canted
+                .surface_slope(u, table_hint)
+                .map(|dz| dzw - sg * dz * dyw),
+        )
+    }
+
+    /// [`Self::scan_point`] with the vertical gap: `(u, Some((G, dG)))`.
+    #[inline(always)]
+    fn scan_point_gap(
+        &self,
+        side: Side,
+        pose: &WheelsetPose,
+        (sr, cr): (f64, f64),
+        x: f64,
+        wheel_hint: &mut usize,
+        table_hint: &mut usize,
+    ) -> (f64, Option<(f64, f64)>) {
+        let pl = &self.placement;
+        let sg = side.sign();
+        let (wz, wdz) = self.wheel.z_dz_with_hint(x, wheel_hint);
+        let pw = pl.wheel_to_wheelset(side, x, wz);
+        let yw = pose.y + cr * pw[0] - sr * pw[1];
+        let zw = pl.r0() + pose.z + sr * pw[0] + cr * pw[1];
+        let dyw = cr * sg - sr * wdz;
+        let dzw = sr * sg + cr * wdz;
+        let u = self.canted.u_at(side, yw);
+        (
+            u,
+            self.canted.surface(u, table_hint).map(|r| {
+                (
+                    zw - pl.rail_origin_z() - r.z,
+                    dzw - sg * r.dz * dyw,
+                )
+            }),
+        )
+    }
+
+    /// The verifying scan of one side after the roll iteration: with the
+    /// gap threshold of the second-lowest tracked candidate (`cands`, at the
+    /// same pose), so that the lowest and second-lowest minima are the full
+    /// scan's; without it if the skipped scan does not confirm them.
+    /// Returns whether blocks were skipped by the threshold.
+    fn verify_scan(
+        &self,
+        side: Side,
+        pose: &WheelsetPose,
+        window: Option<(f64, f64)>,
+        cands: &[Candidate],
+        out: &mut Vec<Candidate>,
+    ) -> bool {
+        let Some(m) = min_gap(cands) else {
+            self.scan_in(side, pose, window, f64::INFINITY, out);
+            return false;
+        };
+        let other = |list: &[Candidate]| {
+            list.iter()
+                .filter(|c| !c.boundary && (c.wheel_y - m.wheel_y).abs() > 1e-9)
+                .map(|c| c.gap)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let t = other(cands).max(m.gap) + 1e-12;
+        if t.is_finite() {
+            self.scan_in(side, pose, window, t, out);
+            if other(out) <= t {
+                return true;
+            }
+        }
+        self.scan_in(side, pose, window, f64::INFINITY, out);
+        false
     }
 
     /// [`Self::scan`] with the exact rail inversion at every grid point (the
@@ -760,8 +1053,10 @@ impl WheelRailPair {
             )?;
             // Verify with full scans at the converged roll.
             let pose = pose0(roll);
-            self.scan_in(Side::Left, &pose, windows[0], &mut full_l);
-            self.scan_in(Side::Right, &pose, windows[1], &mut full_r);
+            let skipped = [
+                self.verify_scan(Side::Left, &pose, windows[0], &cand_l, &mut full_l),
+                self.verify_scan(Side::Right, &pose, windows[1], &cand_r, &mut full_r),
+            ];
             info.full_scans += 2;
             let ml = min_gap(&cand_l).unwrap();
             let mr = min_gap(&cand_r).unwrap();
@@ -774,7 +1069,14 @@ impl WheelRailPair {
                 // Merge tracked candidates into the full lists (they are the refined global ones).
                 return self.assemble(y, roll, &ml, &mr, &full_l, &full_r, info);
             }
-            // A lower minimum exists: iterate again over the union of both sets.
+            // A lower minimum exists: iterate again over the union of both
+            // sets (all of the full scan's minima).
+            if skipped[0] {
+                self.scan_in(Side::Left, &pose, windows[0], f64::INFINITY, &mut full_l);
+            }
+            if skipped[1] {
+                self.scan_in(Side::Right, &pose, windows[1], f64::INFINITY, &mut full_r);
+            }
             cand_l.extend_from_slice(&full_l);
             cand_r.extend_from_slice(&full_r);
         }
@@ -827,8 +1129,8 @@ impl WheelRailPair {
             info.roll_iterations += 1;
             let pose = pose0(*roll);
             let (ml, mr) = if full_mode {
-                self.scan_in(Side::Left, &pose, windows[0], cand_l);
-                self.scan_in(Side::Right, &pose, windows[1], cand_r);
+                self.scan_in(Side::Left, &pose, windows[0], f64::INFINITY, cand_l);
+                self.scan_in(Side::Right, &pose, windows[1], f64::INFINITY, cand_r);
                 info.full_scans += 2;
                 (min_gap(cand_l), min_gap(cand_r))
             } else {
@@ -841,8 +1143,8 @@ impl WheelRailPair {
                 (Some(l), Some(r)) => (l, r),
                 _ => {
                     // Every tracked candidate left the rail: rescan this pose.
-                    self.scan_in(Side::Left, &pose, windows[0], cand_l);
-                    self.scan_in(Side::Right, &pose, windows[1], cand_r);
+                    self.scan_in(Side::Left, &pose, windows[0], f64::INFINITY, cand_l);
+                    self.scan_in(Side::Right, &pose, windows[1], f64::INFINITY, cand_r);
                     info.full_scans += 2;
                     match (min_gap(cand_l), min_gap(cand_r)) {
                         (Some(l), Some(r)) => (l, r),

@@ -326,6 +326,94 @@ impl Profile {
         self.eval(y).curvature()
     }
 
+    /// Height and slope at `y` (m), searching from `*hint` and updating it:
+    /// [`Profile::eval_with_hint`] without the second derivative (the same
+    /// values, bit for bit), inlined into marching scans.
+    #[inline(always)]
+    pub(crate) fn z_dz_with_hint(&self, y: f64, hint: &mut usize) -> (f64, f64) {
+        let i = self.locate_near(y, *hint);
+        *hint = i;
+        let c = &self.coef[i];
+        let t = y - self.knots[i];
+        let z = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+        let dz = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+        (z, dz)
+    }
+
+    /// Slope at `y` (m), searching from `*hint` and updating it (the slope
+    /// of [`Profile::eval_with_hint`], bit for bit), inlined into marching scans.
+    #[inline(always)]
+    pub(crate) fn dz_with_hint(&self, y: f64, hint: &mut usize) -> f64 {
+        let i = self.locate_near(y, *hint);
+        *hint = i;
+        let c = &self.coef[i];
+        let t = y - self.knots[i];
+        c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])))
+    }
+
+    /// [`Profile::locate_from`] with the common case (still in the hinted
+    /// interval) inlined.
+    #[inline(always)]
+    fn locate_near(&self, y: f64, hint: usize) -> usize {
+        let k = &self.knots;
+        let last = self.coef.len() - 1;
+        let mut i = hint.min(last);
+        if y >= k[i] {
+            // Marching forward: a few intervals at most, else search.
+            for _ in 0..4 {
+                if i == last || y < k[i + 1] {
+                    return i;
+                }
+                i += 1;
+            }
+            if i == last || y < k[i + 1] {
+                return i;
+            }
+        } else if i > 0 && y >= k[i - 1] {
+            return i - 1;
+        }
+        self.locate(y)
+    }
+
+    /// Bounds over interval `i`: `(max |dz/dy|, min d2z/dy2, max d2z/dy2)`
+    /// (the value at the interval start plus or minus the sum of the
+    /// absolute Taylor terms of its polynomial: rigorous, not tight).
+    pub(crate) fn interval_derivative_bounds(&self, i: usize) -> (f64, f64, f64) {
+        let c = &self.coef[i];
+        let h = self.knots[i + 1] - self.knots[i];
+        let d1 = c[1].abs()
+            + h * (2.0 * c[2].abs()
+                + h * (3.0 * c[3].abs() + h * (4.0 * c[4].abs() + h * 5.0 * c[5].abs())));
+        let e2 = h * (6.0 * c[3].abs() + h * (12.0 * c[4].abs() + h * 20.0 * c[5].abs()));
+        (d1, 2.0 * c[2] - e2, 2.0 * c[2] + e2)
+    }
+
+    /// [`Profile::interval_derivative_bounds`] gathered on uniform bins of
+    /// width `w` (m) from `a`: `(max |dz|, min d2z, max d2z)` per bin.
+    pub(crate) fn derivative_bounds_on_bins(
+        &self,
+        a: f64,
+        w: f64,
+        n: usize,
+    ) -> Vec<(f64, f64, f64)> {
+        let mut out = vec![(0.0_f64, f64::INFINITY, f64::NEG_INFINITY); n];
+        for i in 0..self.coef.len() {
+            let (k0, k1) = (self.knots[i], self.knots[i + 1]);
+            let (d1, lo, hi) = self.interval_derivative_bounds(i);
+            if k1 < a {
+                continue;
+            }
+            let lo_bin = ((k0 - a) / w).max(0.0) as usize;
+            let hi_bin = (((k1 - a) / w).max(0.0) as usize).min(n.saturating_sub(1));
+            for b in out.iter_mut().take(hi_bin + 1).skip(lo_bin) {
+                b.0 = b.0.max(d1);
+                b.1 = b.1.min(lo);
+                b.2 = b.2.max(hi);
+            }
+        }
+        out
+    }
+
     #[inline]
     pub(crate) fn eval_interval(&self, i: usize, y: f64) -> ProfilePoint {
         let c = &self.coef[i];
