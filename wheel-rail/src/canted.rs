@@ -24,7 +24,14 @@
 
 use crate::WheelRailError;
 use crate::placement::{Placement, Side};
-use crate::profile::{HermiteNode, Profile, ProfilePoint};
+use crate::profile::{HermiteNode, Profile, ProfilePoint, quintic_hermite};
+
+/// Value and slope of the quintic `c` at local coordinate `t`.
+fn poly(c: &[f64; 6], t: f64) -> (f64, f64) {
+    let z = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+    let dz = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+    (z, dz)
+}
 
 /// Largest difference of the tables from the exact map, m (see [`CantedRail::new`]).
 pub const TABLE_TOLERANCE: f64 = 1e-13;
@@ -131,40 +138,57 @@ impl CantedRail {
         };
         // Nodes: the range ends and every profile knot strictly inside, then
         // midpoints (in y_r) of every table interval that misses the exact
-        // map at its quarter points, until none does.
-        let mut ys: Vec<f64> = std::iter::once(a)
+        // map at its quarter points, until none does (at most
+        // TABLE_MAX_PASSES - 1 halvings of a profile interval).
+        let initial: Vec<f64> = std::iter::once(a)
             .chain(profile.knots().iter().copied().filter(|&k| k > a && k < b))
             .chain(std::iter::once(b))
             .collect();
-        let mut pass = 0;
-        let (inverse, surface) = loop {
-            let (inverse, surface) =
-                Self::tables(&profile, cos, sin, &ys).map_err(|e| bad(e.to_string()))?;
-            let mut refined = Vec::with_capacity(ys.len() * 2);
-            for w in ys.windows(2) {
-                refined.push(w[0]);
-                let bad_interval = [0.25, 0.5, 0.75].iter().any(|t| {
-                    let y = w[0] + t * (w[1] - w[0]);
-                    let p = profile.eval(y);
-                    let d = cos - sin * p.dz;
-                    let u = cos * y - sin * p.z;
-                    let (iy, iz) = (inverse.eval(u), surface.eval(u));
-                    let slope = (sin + cos * p.dz) / d;
-                    (iy.z - y).abs() > TABLE_TOLERANCE
-                        || (iz.z - (sin * y + cos * p.z)).abs() > TABLE_TOLERANCE
-                        || (iz.dz - slope).abs() > TABLE_SLOPE_TOLERANCE * (1.0 + slope.abs())
-                });
-                if bad_interval {
-                    refined.push(0.5 * (w[0] + w[1]));
+        let node = |y: f64| Self::node(&profile, cos, sin, y).map_err(|e| bad(e.clone()));
+        let mut inv = Vec::with_capacity(2 * initial.len());
+        let mut sur = Vec::with_capacity(2 * initial.len());
+        let first = node(a)?;
+        inv.push(first.0);
+        sur.push(first.1);
+        let mut hint = profile.locate(a);
+        // Intervals still to check, right end first (depth-first, in order).
+        let mut stack: Vec<(f64, (HermiteNode, HermiteNode), usize)> = Vec::with_capacity(32);
+        for &yb in initial[1..].iter() {
+            stack.push((yb, node(yb)?, 0));
+            while let Some(&(yr, (ir, sr), depth)) = stack.last() {
+                let (il, sl) = (inv[inv.len() - 1], sur[sur.len() - 1]);
+                let yl = il.z;
+                let ok = depth + 1 >= TABLE_MAX_PASSES || {
+                    let ci = quintic_hermite(ir.y - il.y, (il.z, il.dz, il.d2z_right), (ir.z, ir.dz, ir.d2z_left));
+                    let cs = quintic_hermite(sr.y - sl.y, (sl.z, sl.dz, sl.d2z_right), (sr.z, sr.dz, sr.d2z_left));
+                    [0.25, 0.5, 0.75].iter().all(|t| {
+                        let y = yl + t * (yr - yl);
+                        let p = profile.eval_with_hint(y, &mut hint);
+                        let d = cos - sin * p.dz;
+                        let u = cos * y - sin * p.z;
+                        let (iy, iz) = (poly(&ci, u - il.y), poly(&cs, u - sl.y));
+                        let slope = (sin + cos * p.dz) / d;
+                        (iy.0 - y).abs() <= TABLE_TOLERANCE
+                            && (iz.0 - (sin * y + cos * p.z)).abs() <= TABLE_TOLERANCE
+                            && (iz.1 - slope).abs() <= TABLE_SLOPE_TOLERANCE * (1.0 + slope.abs())
+                    })
+                };
+                if ok {
+                    stack.pop();
+                    inv.push(ir);
+                    sur.push(sr);
+                } else {
+                    let ym = 0.5 * (yl + yr);
+                    let nm = node(ym)?;
+                    let top = stack.len() - 1;
+                    stack[top].2 = depth + 1;
+                    stack.push((ym, nm, depth + 1));
                 }
             }
-            refined.push(b);
-            pass += 1;
-            if refined.len() == ys.len() || pass >= TABLE_MAX_PASSES {
-                break (inverse, surface);
-            }
-            ys = refined;
-        };
+        }
+        let name = format!("{} canted", profile.name());
+        let inverse = Profile::from_hermite_nodes(&name, &inv)?;
+        let surface = Profile::from_hermite_nodes(&name, &sur)?;
         Ok(Self {
             profile,
             cos,
@@ -177,54 +201,48 @@ impl CantedRail {
         })
     }
 
-    /// The `y_r(u)` and `Z_c(u)` tables through nodes at rail profile
-    /// coordinates `ys` (increasing; one-sided second derivatives at knots).
-    fn tables(
+    /// The nodes of the `y_r(u)` and `Z_c(u)` tables at rail profile
+    /// coordinate `y` (one-sided second derivatives at a profile knot).
+    fn node(
         profile: &Profile,
         cos: f64,
         sin: f64,
-        ys: &[f64],
-    ) -> Result<(Profile, Profile), String> {
-        let mut inv = Vec::with_capacity(ys.len());
-        let mut sur = Vec::with_capacity(ys.len());
-        for &y in ys {
-            let i = profile.locate(y);
-            let right = profile.eval_interval(i, y);
-            // At a knot the interval ending there gives the left second derivative.
-            let left = if i > 0 && y == profile.knots()[i] {
-                profile.eval_interval(i - 1, y)
-            } else {
-                right
-            };
-            let d = cos - sin * right.dz;
-            if !(d > 0.0) {
-                return Err(format!(
-                    "slope {:.3} at y = {:.3} mm is too steep for the rail inclination",
-                    right.dz,
-                    y * 1e3
-                ));
-            }
-            let d3 = d * d * d;
-            let u = cos * y - sin * right.z;
-            inv.push(HermiteNode {
+        y: f64,
+    ) -> Result<(HermiteNode, HermiteNode), String> {
+        let i = profile.locate(y);
+        let right = profile.eval_interval(i, y);
+        // At a knot the interval ending there gives the left second derivative.
+        let left = if i > 0 && y == profile.knots()[i] {
+            profile.eval_interval(i - 1, y)
+        } else {
+            right
+        };
+        let d = cos - sin * right.dz;
+        if !(d > 0.0) {
+            return Err(format!(
+                "slope {:.3} at y = {:.3} mm is too steep for the rail inclination",
+                right.dz,
+                y * 1e3
+            ));
+        }
+        let d3 = d * d * d;
+        let u = cos * y - sin * right.z;
+        Ok((
+            HermiteNode {
                 y: u,
                 z: y,
                 dz: 1.0 / d,
                 d2z_left: sin * left.d2z / d3,
                 d2z_right: sin * right.d2z / d3,
-            });
-            sur.push(HermiteNode {
+            },
+            HermiteNode {
                 y: u,
                 z: sin * y + cos * right.z,
                 dz: (sin + cos * right.dz) / d,
                 d2z_left: left.d2z / d3,
                 d2z_right: right.d2z / d3,
-            });
-        }
-        let name = format!("{} canted", profile.name());
-        let inverse = Profile::from_hermite_nodes(&name, &inv).map_err(|e| e.to_string())?;
-        let surface = Profile::from_hermite_nodes(&name, &sur).map_err(|e| e.to_string())?;
-        Ok((inverse, surface))
+            },
+        ))
     }
 
     /// The rail profile (rail profile frame, untilted).

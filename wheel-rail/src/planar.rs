@@ -962,6 +962,31 @@ impl WheelRailPair {
             sin_cos: pose.roll.sin_cos(),
         };
         let g0 = self.gap_hinted(side, pose, c.wheel_y, c.rail_y, &mut hints)?;
+        // After a small pose change the minimum is usually within a scan
+        // step: Newton on dG = 0 from the old position, kept within one step.
+        if g0.d2gap > 0.0 {
+            let (a, b) = ((c.wheel_y - h).max(wa), (c.wheel_y + h).min(wb));
+            let mut g = g0;
+            for _ in 0..30 {
+                if g.dgap == 0.0 {
+                    return Some(Candidate::from_gap(&g, false));
+                }
+                if !(g.d2gap > 0.0) {
+                    break;
+                }
+                let xn = g.wheel_y - g.dgap / g.d2gap;
+                if !(xn > a && xn < b) {
+                    break;
+                }
+                if (xn - g.wheel_y).abs() < 1e-16 {
+                    return Some(Candidate::from_gap(&g, false));
+                }
+                match self.gap_hinted(side, pose, xn, g.rail_y, &mut hints) {
+                    Some(n) => g = n,
+                    None => break,
+                }
+            }
+        }
         let dir = if g0.dgap < 0.0 { 1.0 } else { -1.0 };
         let mut p = g0;
         for _ in 0..100_000 {

@@ -499,7 +499,7 @@ fn interval_arc(c: &[f64; 6], t: f64) -> f64 {
 
 /// Coefficients of the quintic on [0, h] matching value, slope and second
 /// derivative at both ends.
-fn quintic_hermite(
+pub(crate) fn quintic_hermite(
     h: f64,
     (p0, m0, a0): (f64, f64, f64),
     (p1, m1, a1): (f64, f64, f64),
