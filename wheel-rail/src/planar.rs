@@ -43,7 +43,7 @@
 use crate::WheelRailError;
 use crate::canted::{CantedRail, InversionOptions};
 use crate::placement::{Placement, PlacementParams, Side, WheelsetPose};
-use crate::profile::{Profile, ProfilePoint};
+use crate::profile::{Profile, ProfilePoint, merge_bounds};
 
 /// Steepest canted rail slope |dZ/dY| kept (about 88.9 deg); steeper side
 /// faces are clipped off (see [`WheelRailPair::new`]).
@@ -62,32 +62,29 @@ const SCAN_BLOCK: usize = 64;
 const SCAN_LEAF: usize = 4;
 
 /// Width of the bins of [`ScanBounds`], m.
-const BOUND_BIN: f64 = 0.25e-3;
+const BOUND_BIN: f64 = 0.1e-3;
 
 /// Rigorous bounds of the first and second derivatives of the wheel profile
 /// (over bins of its coordinate) and of the canted rail `Z_c(u)` (over bins
 /// of `u`), for the block skipping of the gap scan. With G = Z_w(y_w) -
-/// Z_r(Y_w(y_w)) for roll (sin, cos):
-/// d2G = z_w'' (cos + sigma sin Z_c') - Z_c'' (dY_w/dy_w)^2,
-/// dY_w/dy_w = sigma cos - sin z_w'; the signed bounds keep the near
-/// cancellation of the two curvatures on a conformal tread.
+/// Z_r(Y_w(y_w)) for roll (sin, cos) and side sign sigma:
+/// dG = cos (z_w' - Z_c') + sigma sin (1 + z_w' Z_c'),
+/// d2G = z_w'' (cos + sigma sin Z_c') - Z_c'' (dY_w/dy_w)^2 with
+/// dY_w/dy_w = sigma cos - sin z_w'; interval arithmetic over the bins keeps
+/// the near cancellation of the two slopes and curvatures on a conformal tread.
 #[derive(Clone, Debug)]
 struct ScanBounds {
     wheel: BinBounds,
     rail: BinBounds,
 }
 
-/// `(max |dz|, min d2z, max d2z)` of a profile on uniform bins, with a
-/// sparse table for O(1) queries over any run of bins.
+/// `[min dz, max dz, min d2z, max d2z, min z, max z]` of a profile on uniform bins, with
+/// a sparse table for O(1) queries over any run of bins.
 #[derive(Clone, Debug)]
 struct BinBounds {
     start: f64,
     /// `levels[l][i]`: the bounds over bins `i .. i + 2^l`.
-    levels: Vec<Vec<(f64, f64, f64)>>,
-}
-
-fn merge_bounds(a: (f64, f64, f64), b: (f64, f64, f64)) -> (f64, f64, f64) {
-    (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2))
+    levels: Vec<Vec<[f64; 6]>>,
 }
 
 impl BinBounds {
@@ -108,16 +105,37 @@ impl BinBounds {
 
     /// Bounds over the bins covering `[a, b]` (a <= b).
     #[inline]
-    fn over(&self, a: f64, b: f64) -> (f64, f64, f64) {
+    fn over(&self, a: f64, b: f64) -> [f64; 6] {
         let n = self.levels[0].len();
         // Truncation of a non-negative value is its floor.
-        let idx = |v: f64| (((v - self.start) / BOUND_BIN).max(0.0) as usize).min(n - 1);
+        let idx = |v: f64| (((v - self.start) * (1.0 / BOUND_BIN)).max(0.0) as usize).min(n - 1);
         let (i, j) = (idx(a), idx(b));
         let len = j - i + 1;
         let l = (usize::BITS - 1 - len.leading_zeros()) as usize;
         let lv = &self.levels[l];
         merge_bounds(lv[i], lv[j + 1 - (1 << l)])
     }
+}
+
+/// Product of the intervals `[a1, a2]` and `[b1, b2]`.
+#[inline]
+fn interval_product(a1: f64, a2: f64, b1: f64, b2: f64) -> (f64, f64) {
+    let p = [a1 * b1, a1 * b2, a2 * b1, a2 * b2];
+    (
+        p[0].min(p[1]).min(p[2].min(p[3])),
+        p[0].max(p[1]).max(p[2].max(p[3])),
+    )
+}
+
+/// Bounds of dG and d2G over a block of the scan (see [`ScanBounds`]).
+#[derive(Clone, Copy, Debug)]
+struct BlockBounds {
+    dg: (f64, f64),
+    d2g: (f64, f64),
+    /// max |Z_c'| over the block's rail points.
+    rail_slope: f64,
+    /// max |z_w'| over the block.
+    wheel_slope: f64,
 }
 
 impl ScanBounds {
@@ -130,36 +148,64 @@ impl ScanBounds {
         }
     }
 
-    /// Bounds `(min, max)` of d2G over wheel coordinates `[xa, xb]` whose
-    /// rail points lie in `u` within `[ua, ub]`, for roll `(sin, cos)`, and
-    /// `max |Z_c'|` there.
-    fn d2gap(
+    /// Range of `u` (m) of the rail points below the wheel points `[a, b]`
+    /// (m) of side `side` in `pose` (roll `(sin, cos)`).
+    fn u_interval(
+        &self,
+        pl: &Placement,
+        side: Side,
+        pose: &WheelsetPose,
+        (sr, cr): (f64, f64),
+        (a, b): (f64, f64),
+    ) -> (f64, f64) {
+        let w = self.wheel.over(a, b);
+        let sg = side.sign();
+        // u = sg Y - y_o, Y = y + cos sg (b0 + x) - sin (z_w - r0).
+        let lin = |x: f64| pose.y * sg + cr * (pl.tape_circle_y() + x) - pl.rail_origin_y();
+        let (z1, z2) = (w[4] - pl.r0(), w[5] - pl.r0());
+        let (t1, t2) = if sg * sr >= 0.0 {
+            (-sg * sr * z2, -sg * sr * z1)
+        } else {
+            (-sg * sr * z1, -sg * sr * z2)
+        };
+        (lin(a) + t1, lin(b) + t2)
+    }
+
+    /// Bounds of dG and d2G over wheel coordinates `[xa, xb]` whose rail
+    /// points lie in `u` within `[ua, ub]`, for roll `(sin, cos)` on the
+    /// side of sign `sg`.
+    fn block(
         &self,
         (xa, xb): (f64, f64),
         (ua, ub): (f64, f64),
         (sr, cr): (f64, f64),
-    ) -> (f64, f64, f64) {
-        let (dw, aw, bw) = self.wheel.over(xa, xb);
-        let (sm, ar, br) = self.rail.over(ua, ub);
-        // k = cos + sigma sin Z_c' in [k1, k2] (> 0); q = (dY_w)^2 in [q1, q2].
-        let (k1, k2) = (cr - sr.abs() * sm, cr + sr.abs() * sm);
-        let dy = sr.abs() * dw;
-        let (q1, q2) = (((cr - dy).max(0.0)).powi(2), (cr + dy).powi(2));
-        let prod = |a1: f64, a2: f64, b1: f64, b2: f64| {
-            let p = [a1 * b1, a1 * b2, a2 * b1, a2 * b2];
-            (
-                p.iter().copied().fold(f64::INFINITY, f64::min),
-                p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            )
+        sg: f64,
+    ) -> BlockBounds {
+        let w = self.wheel.over(xa, xb);
+        let r = self.rail.over(ua, ub);
+        let sm = r[0].abs().max(r[1].abs());
+        // dG = cos (A - B) + sigma sin (1 + A B), A = z_w', B = Z_c'.
+        let (ab1, ab2) = interval_product(w[0], w[1], r[0], r[1]);
+        let s = sg * sr;
+        let (t1, t2) = if s >= 0.0 {
+            (s * (1.0 + ab1), s * (1.0 + ab2))
+        } else {
+            (s * (1.0 + ab2), s * (1.0 + ab1))
         };
-        let (w1, w2) = prod(aw, bw, k1, k2);
-        let (r1, r2) = prod(ar, br, q1, q2);
-        (w1 - r2, w2 - r1, sm)
-    }
-
-    /// `max |z_w'|` over wheel coordinates `[a, b]`.
-    fn wheel_slope(&self, a: f64, b: f64) -> f64 {
-        self.wheel.over(a, b).0
+        let dg = (cr * (w[0] - r[1]) + t1, cr * (w[1] - r[0]) + t2);
+        // d2G = A2 k - B2 q: k = cos + sigma sin B in [k1, k2] (> 0),
+        // q = (dY_w/dy_w)^2 in [q1, q2].
+        let (k1, k2) = (cr - sr.abs() * sm, cr + sr.abs() * sm);
+        let dy = sr.abs() * w[0].abs().max(w[1].abs());
+        let (q1, q2) = ((cr - dy).max(0.0).powi(2), (cr + dy).powi(2));
+        let (w1, w2) = interval_product(w[2], w[3], k1, k2);
+        let (r1, r2) = interval_product(r[2], r[3], q1, q2);
+        BlockBounds {
+            dg,
+            d2g: (w1 - r2, w2 - r1),
+            rail_slope: sm,
+            wheel_slope: w[0].abs().max(w[1].abs()),
+        }
     }
 }
 
@@ -649,6 +695,7 @@ impl WheelRailPair {
             return;
         }
         let (sr, cr) = pose.roll.sin_cos();
+        let sg = side.sign();
         let (ua, ub) = self.canted.u_range();
         let grid_x = |i: usize| if i == n { wb } else { wa + h * i as f64 };
         let mut wheel_hint = self.wheel.locate(grid_x(i_lo));
@@ -680,23 +727,29 @@ impl WheelRailPair {
                     // Skip: dG keeps its sign over [x_j, x_k].
                     let (xj, xk) = (grid_x(j), grid_x(k));
                     let (xc, r) = (0.5 * (xj + xk), 0.5 * (xk - xj));
-                    if !ends
-                        && let (uc, Some((gc, dgc))) =
+                    let (u1, u2) =
+                        self.bounds
+                            .u_interval(&self.placement, side, pose, (sr, cr), (xj, xk));
+                    if !ends && u1 > ua && u2 < ub {
+                        let bb = self.bounds.block((xj, xk), (u1, u2), (sr, cr), sg);
+                        let dyb = cr + sr.abs() * bb.wheel_slope;
+                        // Margins: the table's dG is within 1e-9 (1 + |Z_c'|) of the exact one.
+                        let eps = 1e-9 * (1.0 + bb.rail_slope) * dyb;
+                        let (lo, hi) = bb.d2g;
+                        // No zero of dG over its range (no minimum at all), or
+                        // G concave (dG decreasing: maxima only).
+                        if bb.dg.0 > eps || bb.dg.1 < -eps || hi < -2.0 * eps / h {
+                            continue;
+                        }
+                        if let (_, Some((gc, dgc))) =
                             eval_gap(xc, &mut wheel_hint_c, &mut table_hint_c)
-                    {
-                        let dyb = cr + sr.abs() * self.bounds.wheel_slope(xj, xk);
-                        let (u1, u2) = (uc - dyb * r, uc + dyb * r);
-                        if u1 > ua && u2 < ub {
-                            let (lo, hi, smax) = self.bounds.d2gap((xj, xk), (u1, u2), (sr, cr));
+                        {
                             let m2 = lo.abs().max(hi.abs());
-                            // Margins: the table's dG is within 1e-9 (1 + |Z_c'|) of the exact one.
-                            let eps = 1e-9 * (1.0 + smax) * dyb;
-                            // No sign change of dG (no minimum at all), a gap
-                            // above the threshold everywhere, or G concave
-                            // (dG decreasing: maxima only).
+                            // No zero of dG (its value at the centre against
+                            // the curvature bound), or a gap above the
+                            // threshold everywhere.
                             if dgc.abs() > m2 * r + eps
                                 || gc - dgc.abs() * r - 0.5 * m2 * r * r > threshold + 1e-12
-                                || hi < -2.0 * eps / h
                             {
                                 continue;
                             }

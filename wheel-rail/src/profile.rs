@@ -375,40 +375,53 @@ impl Profile {
         self.locate(y)
     }
 
-    /// Bounds over interval `i`: `(max |dz/dy|, min d2z/dy2, max d2z/dy2)`
-    /// (the value at the interval start plus or minus the sum of the
+    /// Bounds over interval `i`: `[min dz, max dz, min d2z, max d2z, min z,
+    /// max z]` (the value at the interval start plus or minus the sum of the
     /// absolute Taylor terms of its polynomial: rigorous, not tight).
-    pub(crate) fn interval_derivative_bounds(&self, i: usize) -> (f64, f64, f64) {
+    pub(crate) fn interval_derivative_bounds(&self, i: usize) -> [f64; 6] {
         let c = &self.coef[i];
         let h = self.knots[i + 1] - self.knots[i];
-        let d1 = c[1].abs()
-            + h * (2.0 * c[2].abs()
+        let e0 = h
+            * (c[1].abs()
+                + h * (c[2].abs() + h * (c[3].abs() + h * (c[4].abs() + h * c[5].abs()))));
+        let e1 = h
+            * (2.0 * c[2].abs()
                 + h * (3.0 * c[3].abs() + h * (4.0 * c[4].abs() + h * 5.0 * c[5].abs())));
         let e2 = h * (6.0 * c[3].abs() + h * (12.0 * c[4].abs() + h * 20.0 * c[5].abs()));
-        (d1, 2.0 * c[2] - e2, 2.0 * c[2] + e2)
+        [
+            c[1] - e1,
+            c[1] + e1,
+            2.0 * c[2] - e2,
+            2.0 * c[2] + e2,
+            c[0] - e0,
+            c[0] + e0,
+        ]
     }
 
     /// [`Profile::interval_derivative_bounds`] gathered on uniform bins of
-    /// width `w` (m) from `a`: `(max |dz|, min d2z, max d2z)` per bin.
-    pub(crate) fn derivative_bounds_on_bins(
-        &self,
-        a: f64,
-        w: f64,
-        n: usize,
-    ) -> Vec<(f64, f64, f64)> {
-        let mut out = vec![(0.0_f64, f64::INFINITY, f64::NEG_INFINITY); n];
+    /// width `w` (m) from `a`: `[min dz, max dz, min d2z, max d2z, min z,
+    /// max z]` per bin. An interval counts for every bin it touches (with a
+    /// margin of 1e-6 bin for the rounding of the bin index).
+    pub(crate) fn derivative_bounds_on_bins(&self, a: f64, w: f64, n: usize) -> Vec<[f64; 6]> {
+        let empty = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut out = vec![empty; n];
         for i in 0..self.coef.len() {
             let (k0, k1) = (self.knots[i], self.knots[i + 1]);
-            let (d1, lo, hi) = self.interval_derivative_bounds(i);
             if k1 < a {
                 continue;
             }
-            let lo_bin = ((k0 - a) / w).max(0.0) as usize;
-            let hi_bin = (((k1 - a) / w).max(0.0) as usize).min(n.saturating_sub(1));
+            let d = self.interval_derivative_bounds(i);
+            let lo_bin = ((k0 - a) / w - 1e-6).max(0.0) as usize;
+            let hi_bin = (((k1 - a) / w + 1e-6).max(0.0) as usize).min(n.saturating_sub(1));
             for b in out.iter_mut().take(hi_bin + 1).skip(lo_bin) {
-                b.0 = b.0.max(d1);
-                b.1 = b.1.min(lo);
-                b.2 = b.2.max(hi);
+                *b = merge_bounds(*b, d);
             }
         }
         out
@@ -483,6 +496,19 @@ impl Profile {
             curvature: p.curvature(),
         }
     }
+}
+
+/// Union of two `[min dz, max dz, min d2z, max d2z, min z, max z]` bounds.
+#[inline]
+pub(crate) fn merge_bounds(a: [f64; 6], b: [f64; 6]) -> [f64; 6] {
+    [
+        a[0].min(b[0]),
+        a[1].max(b[1]),
+        a[2].min(b[2]),
+        a[3].max(b[3]),
+        a[4].min(b[4]),
+        a[5].max(b[5]),
+    ]
 }
 
 /// Arc length of interval polynomial `c` over local [0, t] (5-point Gauss-Legendre).
