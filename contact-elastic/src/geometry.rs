@@ -36,6 +36,7 @@
 //! mm). docs/assumptions.md ("Elastic contact") lists these errors.
 
 use nalgebra::{Matrix3, Vector3};
+use wheel_rail::canted::{CantedRail, InversionOptions};
 use wheel_rail::irregularity::RailIrregularitySample;
 use wheel_rail::placement::{Placement, PlacementParams, Side};
 use wheel_rail::profile::Profile;
@@ -123,12 +124,11 @@ pub(crate) struct RailPoint {
 #[derive(Debug, Clone)]
 pub struct ElasticGeometry {
     wheel: Profile,
-    rail: Profile,
+    /// The rail with its cant over the whole profile (the inversion shared
+    /// with the planar geometry, [`wheel_rail::canted`]).
+    canted: CantedRail,
     placement: Placement,
     wheel_range: (f64, f64),
-    rail_range: (f64, f64),
-    /// Range of u = cos y_r - sin z_r(y_r) (monotone in y_r), m.
-    u_range: (f64, f64),
 }
 
 impl ElasticGeometry {
@@ -156,14 +156,12 @@ impl ElasticGeometry {
                 });
             }
         }
-        let u_range = (c * a - s * rail.height(a), c * b - s * rail.height(b));
+        let canted = CantedRail::new(rail, &placement, (a, b))?;
         Ok(Self {
             wheel_range: wheel.y_range(),
-            rail_range: (a, b),
             wheel,
-            rail,
+            canted,
             placement,
-            u_range,
         })
     }
 
@@ -174,7 +172,7 @@ impl ElasticGeometry {
 
     /// The rail profile (rail profile frame, untilted).
     pub fn rail(&self) -> &Profile {
-        &self.rail
+        self.canted.profile()
     }
 
     /// The placement.
@@ -189,7 +187,7 @@ impl ElasticGeometry {
 
     /// Lateral extent of the rail profile, rail profile coordinate, m.
     pub fn rail_range(&self) -> (f64, f64) {
-        self.rail_range
+        self.canted.range()
     }
 
     /// Wheel surface point at `(y_w, theta)` for a pose, track frame, m
@@ -209,7 +207,7 @@ impl ElasticGeometry {
     /// Rail cross-section point `(Y, Z)` (track frame, m) at rail profile
     /// coordinate `y_r`, with the irregularity offsets `rails`.
     pub fn rail_point(&self, side: Side, rails: &RailIrregularitySample, y_r: f64) -> [f64; 2] {
-        let mut hint = self.rail.locate(y_r);
+        let mut hint = self.rail().locate(y_r);
         self.rail_eval(side, rails, y_r, &mut hint).q
     }
 
@@ -257,7 +255,7 @@ impl ElasticGeometry {
         y_r: f64,
         hint: &mut usize,
     ) -> RailPoint {
-        let r = self.rail.eval_with_hint(y_r, hint);
+        let r = self.rail().eval_with_hint(y_r, hint);
         let pl = &self.placement;
         let q = pl.rail_to_track(side, y_r, r.z);
         let (lat, vert) = Self::rail_offsets(side, rails);
@@ -271,7 +269,9 @@ impl ElasticGeometry {
 
     /// Rail profile coordinate of the rail point at track lateral position
     /// `y_track` (m), or `None` where the rail has no surface there. Newton
-    /// from `guess`, safeguarded by bisection.
+    /// from `guess`, safeguarded by bisection ([`CantedRail::invert`] with
+    /// the [`InversionOptions::ELASTIC`] tolerances), after removing the
+    /// rail's lateral irregularity.
     #[inline]
     pub(crate) fn rail_below(
         &self,
@@ -282,39 +282,9 @@ impl ElasticGeometry {
         hint: &mut usize,
         evals: &mut u64,
     ) -> Option<(f64, wheel_rail::profile::ProfilePoint)> {
-        let (c, s) = self.placement.cant_cos_sin();
         let (lat, _) = Self::rail_offsets(side, rails);
-        let u = side.sign() * (y_track - lat) - self.placement.rail_origin_y();
-        if u < self.u_range.0 || u > self.u_range.1 {
-            return None;
-        }
-        let (mut lo, mut hi) = self.rail_range;
-        let mut y = guess.clamp(lo, hi);
-        for k in 0..60 {
-            let p = self.rail.eval_with_hint(y, hint);
-            *evals += 1;
-            let f = c * y - s * p.z - u;
-            if k == 0 && f.abs() > 2e-3 {
-                y = (u / c).clamp(lo, hi);
-                continue;
-            }
-            if f.abs() <= 1e-15 {
-                return Some((y, p));
-            }
-            if f > 0.0 {
-                hi = y;
-            } else {
-                lo = y;
-            }
-            let mut yn = y - f / (c - s * p.dz);
-            if !(yn > lo && yn < hi) {
-                yn = 0.5 * (lo + hi);
-            }
-            if (yn - y).abs() <= 1e-15 {
-                return Some((yn, self.rail.eval_with_hint(yn, hint)));
-            }
-            y = yn;
-        }
-        Some((y, self.rail.eval_with_hint(y, hint)))
+        let u = self.canted.u_at(side, y_track - lat);
+        self.canted
+            .invert(u, guess, hint, &InversionOptions::ELASTIC, evals)
     }
 }

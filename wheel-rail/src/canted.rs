@@ -159,8 +159,16 @@ impl CantedRail {
                 let (il, sl) = (inv[inv.len() - 1], sur[sur.len() - 1]);
                 let yl = il.z;
                 let ok = depth + 1 >= TABLE_MAX_PASSES || {
-                    let ci = quintic_hermite(ir.y - il.y, (il.z, il.dz, il.d2z_right), (ir.z, ir.dz, ir.d2z_left));
-                    let cs = quintic_hermite(sr.y - sl.y, (sl.z, sl.dz, sl.d2z_right), (sr.z, sr.dz, sr.d2z_left));
+                    let ci = quintic_hermite(
+                        ir.y - il.y,
+                        (il.z, il.dz, il.d2z_right),
+                        (ir.z, ir.dz, ir.d2z_left),
+                    );
+                    let cs = quintic_hermite(
+                        sr.y - sl.y,
+                        (sl.z, sl.dz, sl.d2z_right),
+                        (sr.z, sr.dz, sr.d2z_left),
+                    );
                     [0.25, 0.5, 0.75].iter().all(|t| {
                         let y = yl + t * (yr - yl);
                         let p = profile.eval_with_hint(y, &mut hint);
@@ -305,7 +313,8 @@ impl CantedRail {
     /// Rail profile coordinate `y_r` (m) and profile point of the canted rail
     /// point at `u` (m), or `None` off the usable rail: safeguarded Newton
     /// from `guess` (m) on the rail profile, searching its intervals from
-    /// `*hint`. Every profile evaluation adds one to `evals`.
+    /// `*hint`. Every Newton iteration's profile evaluation adds one to
+    /// `evals` (the final re-evaluation of a converged point does not).
     #[inline]
     pub fn invert(
         &self,
@@ -344,14 +353,12 @@ impl CantedRail {
             }
             if (yn - y).abs() <= opts.step_tolerance {
                 if opts.reevaluate_on_step {
-                    *evals += 1;
                     return Some((yn, self.profile.eval_with_hint(yn, hint)));
                 }
                 return Some((y, p));
             }
             y = yn;
         }
-        *evals += 1;
         Some((y, self.profile.eval_with_hint(y, hint)))
     }
 }
@@ -403,7 +410,10 @@ mod tests {
                 worst.1,
                 worst.2
             );
-            println!("cant {cant}: table vs exact: |y_r| {:e} m, |Z_c| {:e} m, slope {:e}; {evals} evaluations", worst.0, worst.1, worst.2);
+            println!(
+                "cant {cant}: table vs exact: |y_r| {:e} m, |Z_c| {:e} m, slope {:e}; {evals} evaluations",
+                worst.0, worst.1, worst.2
+            );
             // The seed is within one Newton step: about two evaluations per inversion.
             assert!(evals < 2 * 20_001 + 200, "{evals} evaluations");
         }
@@ -429,7 +439,16 @@ mod tests {
                 }
             }
         }
-        assert!(cr.invert(cr.u_range().1 + 1e-6, 0.0, &mut 0, &InversionOptions::PLANAR, &mut evals).is_none());
+        assert!(
+            cr.invert(
+                cr.u_range().1 + 1e-6,
+                0.0,
+                &mut 0,
+                &InversionOptions::PLANAR,
+                &mut evals
+            )
+            .is_none()
+        );
         assert!(CantedRail::new(rail, &pl, (0.01, 0.0)).is_err());
     }
 }

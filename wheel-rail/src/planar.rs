@@ -891,12 +891,9 @@ impl WheelRailPair {
         let u = self.canted.u_at(side, yw);
         (
             u,
-            self.canted.surface(u, table_hint).map(|r| {
-                (
-                    zw - pl.rail_origin_z() - r.z,
-                    dzw - sg * r.dz * dyw,
-                )
-            }),
+            self.canted
+                .surface(u, table_hint)
+                .map(|r| (zw - pl.rail_origin_z() - r.z, dzw - sg * r.dz * dyw)),
         )
     }
 
@@ -1179,9 +1176,11 @@ impl WheelRailPair {
         let mut cand_r = Vec::with_capacity(8);
         push_seeds(seeds, &mut cand_l, &mut cand_r);
         let window = |c: &[Candidate]| {
-            let (a, b) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-                (a.min(c.wheel_y), b.max(c.wheel_y))
-            });
+            let (a, b) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                    (a.min(c.wheel_y), b.max(c.wheel_y))
+                });
             Some((a - BRACKET_SCAN_MARGIN, b + BRACKET_SCAN_MARGIN))
         };
         let windows = [window(&cand_l), window(&cand_r)];

@@ -38,13 +38,7 @@ fn pair() -> WheelRailPair {
 }
 
 fn contact_fields(c: &PlanarContact) -> Vec<f64> {
-    let mut v = vec![
-        c.pose.y,
-        c.pose.z,
-        c.pose.roll,
-        c.dz_dy,
-        c.droll_dy,
-    ];
+    let mut v = vec![c.pose.y, c.pose.z, c.pose.roll, c.dz_dy, c.droll_dy];
     for side in Side::BOTH {
         let s = c.side(side);
         v.extend_from_slice(&[
@@ -57,7 +51,9 @@ fn contact_fields(c: &PlanarContact) -> Vec<f64> {
             s.wheel_curvature,
             s.rail_curvature,
         ]);
-        let (g, w) = s.second.map_or((f64::NAN, f64::NAN), |s| (s.gap, s.wheel_y));
+        let (g, w) = s
+            .second
+            .map_or((f64::NAN, f64::NAN), |s| (s.gap, s.wheel_y));
         v.extend_from_slice(&[g, w]);
     }
     v
@@ -159,7 +155,10 @@ fn builtin_profiles_match_the_reference() {
         .filter(|r| r.0.starts_with("profile"))
         .collect();
     let d = max_diffs(&profile_rows(), &old);
-    println!("profiles: max |dy| {:e} m, |dz| {:e} m, |dz'| {:e}, |dz''| {:e} 1/m", d[0], d[1], d[2], d[3]);
+    println!(
+        "profiles: max |dy| {:e} m, |dz| {:e} m, |dz'| {:e}, |dz''| {:e} 1/m",
+        d[0], d[1], d[2], d[3]
+    );
     // Same nodes and the same polynomials: equal to round-off.
     assert!(d[0] == 0.0, "evaluation points differ by {:e} m", d[0]);
     assert!(d[1] <= 1e-18 && d[2] <= 1e-14 && d[3] <= 1e-10, "{d:?}");
@@ -192,14 +191,21 @@ fn check_clt(label: &str, new: &[(String, Vec<f64>)], old: &[(String, Vec<f64>)]
     }
     println!("{label}: largest differences:{report}");
     for (name, v) in names.iter().zip(&d) {
-        assert!(*v <= clt_tolerance(name), "{label}: {name} differs by {v:e}");
+        assert!(
+            *v <= clt_tolerance(name),
+            "{label}: {name} differs by {v:e}"
+        );
     }
 }
 
 #[test]
 fn clt_matches_the_stored_reference() {
     let t = ContactLookupTable::build(&pair(), -Y_HALF, Y_HALF, DY).unwrap();
-    let jumps: Vec<String> = t.jumps().iter().map(|j| format!("{:.4}", j.y * 1e3)).collect();
+    let jumps: Vec<String> = t
+        .jumps()
+        .iter()
+        .map(|j| format!("{:.4}", j.y * 1e3))
+        .collect();
     println!("jumps at {jumps:?} mm");
     let old: Vec<_> = read_reference()
         .into_iter()
