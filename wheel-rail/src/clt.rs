@@ -3,7 +3,9 @@
 //! displacements, with the contact-point jumps located.
 //!
 //! [`ContactLookupTable::build`] solves [`WheelRailPair::solve_with_hint`] on
-//! a regular grid (continuation from the previous sample), then looks for
+//! a regular grid (continuation from the previous sample; on a grid
+//! symmetric about y = 0 the half y < 0 is the mirror image of the half
+//! y > 0, [`PlanarContact::mirrored`]), then looks for
 //! jumps: wherever a side's wheel contact position changes by more than
 //! [`JUMP_PROBE_MM`] between two neighbours, the interval is bisected
 //! recursively; a jump is what is left when the interval is shorter than
@@ -93,17 +95,31 @@ impl ContactLookupTable {
             .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
             .map(|(i, _)| i)
             .unwrap_or(0);
+        // A grid symmetric about y = 0 needs only its half y >= 0: the other
+        // half is its mirror image (PlanarContact::mirrored). The reference
+        // path solves both halves.
+        let symmetric = !pair.options().reference
+            && n % 2 == 0
+            && i0 == n / 2
+            && (y_min + y_max).abs() <= 1e-9 * dy;
         let mut slots: Vec<Option<PlanarContact>> = vec![None; ys.len()];
         slots[i0] = Some(pair.solve(ys[i0])?);
         for i in i0 + 1..ys.len() {
             slots[i] = Some(pair.solve_with_hint(ys[i], slots[i - 1].as_ref())?);
         }
         for i in (0..i0).rev() {
-            slots[i] = Some(pair.solve_with_hint(ys[i], slots[i + 1].as_ref())?);
+            slots[i] = Some(if symmetric {
+                let mut m = slots[n - i].expect("solved").mirrored();
+                m.pose.y = ys[i];
+                m
+            } else {
+                pair.solve_with_hint(ys[i], slots[i + 1].as_ref())?
+            });
         }
         let samples: Vec<PlanarContact> = slots.into_iter().map(|s| s.expect("solved")).collect();
         let mut jumps = Vec::new();
-        for w in samples.windows(2) {
+        let first = if symmetric { i0 } else { 0 };
+        for w in samples[first..].windows(2) {
             for side in Side::BOTH {
                 if pair.options().reference {
                     find_jumps(pair, side, &w[0], &w[1], &mut jumps, 0)?;
@@ -111,6 +127,21 @@ impl ContactLookupTable {
                     find_jumps_over_brackets(pair, side, &w[0], &w[1], &mut jumps)?;
                 }
             }
+        }
+        if symmetric {
+            let mirrored: Vec<ContactJump> = jumps
+                .iter()
+                .map(|j| ContactJump {
+                    side: match j.side {
+                        Side::Left => Side::Right,
+                        Side::Right => Side::Left,
+                    },
+                    y: -j.y,
+                    below: j.above.mirrored(),
+                    above: j.below.mirrored(),
+                })
+                .collect();
+            jumps.extend(mirrored);
         }
         jumps.sort_by(|a, b| a.y.total_cmp(&b.y));
         let mut knots = samples.clone();

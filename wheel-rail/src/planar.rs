@@ -323,6 +323,31 @@ impl PlanarContact {
     pub fn delta_r(&self) -> f64 {
         self.left.rolling_radius - self.right.rolling_radius
     }
+
+    /// The mirror image of this solution: the solution at lateral
+    /// displacement `-y` (both wheels carry one profile and both rails
+    /// another, placed symmetrically, so the problem is symmetric under
+    /// y -> -y with left and right exchanged): roll and dz/dy change sign,
+    /// the sides swap, and their track-frame points and normals mirror.
+    pub fn mirrored(&self) -> PlanarContact {
+        let side = |c: &SideContact| SideContact {
+            point: [-c.point[0], c.point[1]],
+            normal: [-c.normal[0], c.normal[1]],
+            ..*c
+        };
+        PlanarContact {
+            pose: WheelsetPose {
+                y: -self.pose.y,
+                z: self.pose.z,
+                roll: -self.pose.roll,
+            },
+            left: side(&self.right),
+            right: side(&self.left),
+            dz_dy: -self.dz_dy,
+            droll_dy: self.droll_dy,
+            info: self.info,
+        }
+    }
 }
 
 /// Vertical gap sample of one wheel point (track frame).

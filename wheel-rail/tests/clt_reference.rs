@@ -243,3 +243,27 @@ fn fast_clt_matches_the_reference_path() {
         );
     }
 }
+
+/// The mirror image of a solution is the solution at -y (an identity of the
+/// symmetric placement that the CLT uses for its half y < 0), checked
+/// against independent solves.
+#[test]
+fn mirror_image_is_the_solution_at_minus_y() {
+    let p = pair();
+    for y_mm in [0.1, 0.2259, 1.0, 3.3, 4.9918, 5.5, 6.2594, 8.0] {
+        let a = p.solve(y_mm * 1e-3).unwrap().mirrored();
+        let b = p.solve(-y_mm * 1e-3).unwrap();
+        let (fa, fb) = (contact_fields(&a), contact_fields(&b));
+        for (k, (u, v)) in fa.iter().zip(&fb).enumerate() {
+            if u.is_nan() || v.is_nan() {
+                assert!(u.is_nan() && v.is_nan(), "y {y_mm} mm: column {k}");
+                continue;
+            }
+            let name = CONTACT_COLUMNS.split(',').nth(k).unwrap();
+            assert!(
+                (u - v).abs() <= clt_tolerance(name),
+                "y {y_mm} mm: {name} {u} vs {v}"
+            );
+        }
+    }
+}
