@@ -226,7 +226,7 @@ impl CantedRail {
             right
         };
         let d = cos - sin * right.dz;
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return Err(format!(
                 "slope {:.3} at y = {:.3} mm is too steep for the rail inclination",
                 right.dz,

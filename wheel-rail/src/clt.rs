@@ -99,7 +99,7 @@ impl ContactLookupTable {
         // half is its mirror image (PlanarContact::mirrored). The reference
         // path solves both halves.
         let symmetric = !pair.options().reference
-            && n % 2 == 0
+            && n.is_multiple_of(2)
             && i0 == n / 2
             && (y_min + y_max).abs() <= 1e-9 * dy;
         let mut slots: Vec<Option<PlanarContact>> = vec![None; ys.len()];

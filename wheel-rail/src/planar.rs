@@ -1046,7 +1046,7 @@ impl WheelRailPair {
                 if g.dgap == 0.0 {
                     return Some(Candidate::from_gap(&g, false));
                 }
-                if !(g.d2gap > 0.0) {
+                if g.d2gap.is_nan() || g.d2gap <= 0.0 {
                     break;
                 }
                 let xn = g.wheel_y - g.dgap / g.d2gap;
