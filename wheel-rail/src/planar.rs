@@ -28,6 +28,16 @@
 //! reported as the second contact candidate: a two-point contact is where
 //! its gap reaches zero.
 //!
+//! **Cost.** The scan reads the sign of dG from tables of the canted rail
+//! ([`crate::canted`]) instead of inverting the rail at every wheel point,
+//! and skips blocks of the grid where rigorous derivative bounds show that
+//! the point-by-point scan would find no minimum there (dG keeps its sign, G
+//! is concave, or, when verifying, G stays above the second-lowest tracked
+//! minimum); exact gaps are evaluated only where a minimum is refined. The
+//! minima found are those of the point-by-point scan of the same grid.
+//! [`SearchOptions::reference`] keeps the exact scan of every point as the
+//! slow reference the fast path is tested against.
+//!
 //! The roll rotation is exact (no small-angle linearisation).
 //!
 //! ```
