@@ -21,13 +21,18 @@ use wheel_rail::clt::ContactLookupTable;
 use wheel_rail::placement::PlacementParams;
 use wheel_rail::planar::WheelRailPair;
 
-fn bench_clt(c: &mut Criterion) {
-    let pair = WheelRailPair::new(
+/// S1002 on UIC60 1:40 with the default placement (profiles built afresh).
+fn s1002_uic60() -> WheelRailPair {
+    WheelRailPair::new(
         builtin::s1002(),
         builtin::uic60(),
         PlacementParams::default(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+fn bench_clt(c: &mut Criterion) {
+    let pair = s1002_uic60();
     let mut g = c.benchmark_group("clt");
     g.sample_size(10);
     g.bench_function("s1002_uic60_481", |b| {
@@ -94,12 +99,7 @@ fn equivalent_profiles(t: &KinematicTable) -> (EquivalentProfile, EquivalentProf
 }
 
 fn bench_model_build(c: &mut Criterion) {
-    let pair = WheelRailPair::new(
-        builtin::s1002(),
-        builtin::uic60(),
-        PlacementParams::default(),
-    )
-    .unwrap();
+    let pair = s1002_uic60();
     let clt = scenario_clt(&pair);
     let table = table_from_clt(&clt, pair.placement()).unwrap();
     let mut g = c.benchmark_group("model_build");
@@ -125,12 +125,7 @@ fn bench_model_build(c: &mut Criterion) {
     });
     g.bench_function("all", |b| {
         b.iter(|| {
-            let pair = WheelRailPair::new(
-                builtin::s1002(),
-                builtin::uic60(),
-                PlacementParams::default(),
-            )
-            .unwrap();
+            let pair = s1002_uic60();
             let clt = scenario_clt(&pair);
             let table = table_from_clt(&clt, pair.placement()).unwrap();
             equivalent_profiles(&table)

@@ -738,10 +738,11 @@ impl WheelRailPair {
         // Separate hints for the block centres (they jump ahead of the leaves).
         let (mut wheel_hint_c, mut table_hint_c) = (wheel_hint, 0);
         let eval = |x: f64, wh: &mut usize, th: &mut usize| {
-            self.scan_point(side, pose, (sr, cr), x, wh, th)
+            let (u, g) = self.scan_point::<false>(side, pose, (sr, cr), x, wh, th);
+            (u, g.map(|g| g.1))
         };
         let eval_gap = |x: f64, wh: &mut usize, th: &mut usize| {
-            self.scan_point_gap(side, pose, (sr, cr), x, wh, th)
+            self.scan_point::<true>(side, pose, (sr, cr), x, wh, th)
         };
         let exact = |x: f64| self.gap_at(side, pose, x, 0.0);
         // Last scanned grid point: index and (x, dG) (dG None: off the rail).
@@ -877,36 +878,11 @@ impl WheelRailPair {
         }
     }
 
-    /// Track-frame `u` of the wheel point at `x` (m) and dG there from the
-    /// canted-rail table (`None`: off the rail), for roll `(sin, cos)`.
+    /// Track-frame `u` of the wheel point at `x` (m) and `(G, dG)` there
+    /// from the canted-rail table (`None`: off the rail), for roll `(sin,
+    /// cos)`; without `GAP` only dG (G is NaN).
     #[inline(always)]
-    fn scan_point(
-        &self,
-        side: Side,
-        pose: &WheelsetPose,
-        (sr, cr): (f64, f64),
-        x: f64,
-        wheel_hint: &mut usize,
-        table_hint: &mut usize,
-    ) -> (f64, Option<f64>) {
-        let sg = side.sign();
-        let (wz, wdz) = self.wheel.z_dz_with_hint(x, wheel_hint);
-        let pw = self.placement.wheel_to_wheelset(side, x, wz);
-        let yw = pose.y + cr * pw[0] - sr * pw[1];
-        let dyw = cr * sg - sr * wdz;
-        let dzw = sr * sg + cr * wdz;
-        let u = self.canted.u_at(side, yw);
-        (
-            u,
-            self.canted
-                .surface_slope(u, table_hint)
-                .map(|dz| dzw - sg * dz * dyw),
-        )
-    }
-
-    /// [`Self::scan_point`] with the vertical gap: `(u, Some((G, dG)))`.
-    #[inline(always)]
-    fn scan_point_gap(
+    fn scan_point<const GAP: bool>(
         &self,
         side: Side,
         pose: &WheelsetPose,
@@ -920,16 +896,20 @@ impl WheelRailPair {
         let (wz, wdz) = self.wheel.z_dz_with_hint(x, wheel_hint);
         let pw = pl.wheel_to_wheelset(side, x, wz);
         let yw = pose.y + cr * pw[0] - sr * pw[1];
-        let zw = pl.r0() + pose.z + sr * pw[0] + cr * pw[1];
         let dyw = cr * sg - sr * wdz;
         let dzw = sr * sg + cr * wdz;
         let u = self.canted.u_at(side, yw);
-        (
-            u,
+        let g = if GAP {
+            let zw = pl.r0() + pose.z + sr * pw[0] + cr * pw[1];
             self.canted
                 .surface(u, table_hint)
-                .map(|r| (zw - pl.rail_origin_z() - r.z, dzw - sg * r.dz * dyw)),
-        )
+                .map(|r| (zw - pl.rail_origin_z() - r.z, dzw - sg * r.dz * dyw))
+        } else {
+            self.canted
+                .surface_slope(u, table_hint)
+                .map(|dz| (f64::NAN, dzw - sg * dz * dyw))
+        };
+        (u, g)
     }
 
     /// The verifying scan of one side after the roll iteration: with the
