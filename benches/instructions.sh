@@ -11,6 +11,8 @@
 #   ELASTIC_END_TIME  simulated seconds of the elastic-1 bogie run (default:
 #                     the scenario's own end time, 8 s: about 4 min here)
 #   KEEP=1            keep the callgrind output (printed at the end)
+#   RAILKEC_BIN=PATH  measure this railkec binary instead of building one
+#                     (e.g. a release build of an older commit)
 #
 # Needs valgrind (callgrind) and cargo. One callgrind run per case: the
 # counters are dumped on entry to and exit from each function below, so every
@@ -46,9 +48,13 @@ build_fns=(
 sim_fns=('engine::sim::simulate_with_progress')
 out_fns=('*::report::columns' '*::report::write_csv' '*::report::summary')
 
-echo "building release ..." >&2
-cargo build --release -p railkec --quiet
-bin="$root/target/release/railkec"
+if [[ -n "${RAILKEC_BIN:-}" ]]; then
+    bin=$(realpath "$RAILKEC_BIN")
+else
+    echo "building release ..." >&2
+    cargo build --release -p railkec --quiet
+    bin="$root/target/release/railkec"
+fi
 
 work=$(mktemp -d)
 if [[ "${KEEP:-0}" != 1 ]]; then
@@ -119,7 +125,11 @@ else
     for s in scenarios/*.toml; do cases+=("$s"); done
 fi
 
-echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), $(date -u +%Y-%m-%d), valgrind $(valgrind --version)"
+if [[ -n "${RAILKEC_BIN:-}" ]]; then
+    echo "binary $bin, $(date -u +%Y-%m-%d), valgrind $(valgrind --version)"
+else
+    echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), $(date -u +%Y-%m-%d), valgrind $(valgrind --version)"
+fi
 printf '%-34s %12s %12s %12s %12s %12s\n' case "whole" "model build" "simulation" "output" "rest"
 for s in "${cases[@]}"; do
     measure "$(basename "$s" .toml) (own contact)" "$(realpath "$s")"
