@@ -72,7 +72,7 @@ const SCAN_BLOCK: usize = 64;
 const SCAN_LEAF: usize = 4;
 
 /// Width of the bins of [`ScanBounds`], m.
-const BOUND_BIN: f64 = 0.1e-3;
+const BOUND_BIN: f64 = 0.25e-3;
 
 /// Rigorous bounds of the first and second derivatives of the wheel profile
 /// (over bins of its coordinate) and of the canted rail `Z_c(u)` (over bins
