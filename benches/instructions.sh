@@ -46,7 +46,7 @@ build_fns=(
     'contact_elastic::hertz_table::HertzTable::new'
 )
 sim_fns=('engine::sim::simulate_with_progress')
-out_fns=('*::report::columns' '*::report::write_csv' '*::report::summary')
+out_fns=('*::report::columns' '*::report::write_csv' '*::report::summary_json' 'vehicle::summary::RunSummary::from_series')
 
 if [[ -n "${RAILKEC_BIN:-}" ]]; then
     bin=$(realpath "$RAILKEC_BIN")
