@@ -29,7 +29,7 @@ use std::sync::Arc;
 
 use engine::{
     BodyHandle, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch,
-    Coord, EngineError, ForceContext, ForceElement, LocalCoord, OutputName,
+    Coord, EngineError, ForceContext, ForceElement, LocalCoord, OutputName, UnilateralLaw,
 };
 use nalgebra::Vector3;
 use std::cell::Cell;
@@ -54,6 +54,13 @@ const EMPTY_POINT: ProfilePoint = ProfilePoint {
 };
 use crate::{KecError, Side};
 
+fn side_index(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
 fn irregularity(s: &RailIrregularitySample) -> RailIrregularity {
     RailIrregularity {
         y_left: s.left_lateral,
@@ -72,6 +79,101 @@ const ROLL: usize = 3;
 const SL: usize = 6;
 const SR: usize = 7;
 
+/// The rows of Eq. 9 that are unilateral: C2 (left wheel, vertical) and C4
+/// (right wheel, vertical). Each is the vertical gap between the wheel's
+/// equivalent profile and its knife edge at the knife edge's lateral
+/// position (positive: wheel above the rail); its multiplier is minus the
+/// wheel's vertical reaction (negative: compressive).
+pub const LIFT_ROWS: [usize; 2] = [1, 3];
+
+/// How a KEC wheel lifts off and lands (paper Sect. 2: a constraint that is
+/// deleted when its reaction pulls and added back with an impact law when
+/// the wheel lands). Defaults in docs/assumptions.md.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiftSettings {
+    /// Tension of a wheel's vertical reaction (from the constraint's own
+    /// multipliers) at which its rows are released, N (default
+    /// [`LIFT_OFF_FORCE`] = 500 N: a hysteresis, so a wheel that has just
+    /// landed plastically is not released again by round-off).
+    pub release_tension: f64,
+    /// Coefficient of restitution of a landing, 0..1 (default 0: plastic,
+    /// the paper's Sect. 2 suggestion).
+    pub restitution: f64,
+    /// Rebound speed below which a landing is plastic whatever the
+    /// restitution, m/s (default 0.01: ends a bouncing sequence).
+    pub min_rebound_speed: f64,
+}
+
+impl Default for LiftSettings {
+    fn default() -> Self {
+        Self {
+            release_tension: LIFT_OFF_FORCE,
+            restitution: 0.0,
+            min_rebound_speed: 0.01,
+        }
+    }
+}
+
+impl LiftSettings {
+    /// Checks the settings, naming the field.
+    pub fn validate(&self) -> Result<(), KecError> {
+        let checks: [(&'static str, f64, bool, &'static str); 3] = [
+            (
+                "release_tension",
+                self.release_tension,
+                self.release_tension >= 0.0,
+                "a non-negative force in N",
+            ),
+            (
+                "restitution",
+                self.restitution,
+                (0.0..=1.0).contains(&self.restitution),
+                "a coefficient of restitution in 0..1",
+            ),
+            (
+                "min_rebound_speed",
+                self.min_rebound_speed,
+                self.min_rebound_speed >= 0.0,
+                "a non-negative speed in m/s",
+            ),
+        ];
+        for (name, value, ok, expected) in checks {
+            if !(ok && value.is_finite()) {
+                return Err(KecError::InvalidParameter {
+                    name,
+                    value,
+                    expected,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Dependent coordinates with both wheels on the rails (the paper's layout).
+const DEP_BOTH: [LocalCoord; 4] = [
+    LocalCoord::Body {
+        slot: 0,
+        coord: Coord::Z,
+    },
+    LocalCoord::Body {
+        slot: 0,
+        coord: Coord::Roll,
+    },
+    LocalCoord::Extra(0),
+    LocalCoord::Extra(1),
+];
+/// Dependent coordinates with one wheel lifted (rows C1, C3 and the other
+/// wheel's vertical row): s^lk, s^rk and z; the roll becomes independent.
+const DEP_ONE: [LocalCoord; 3] = [
+    LocalCoord::Extra(0),
+    LocalCoord::Extra(1),
+    LocalCoord::Body {
+        slot: 0,
+        coord: Coord::Z,
+    },
+];
+
 /// Paper Eq. 9 for one wheelset as an engine constraint.
 #[derive(Debug)]
 pub struct KecConstraint {
@@ -86,6 +188,12 @@ pub struct KecConstraint {
     /// engine evaluates the residual, Jacobian and gamma at the same
     /// converged state, so one evaluation serves all three (NaN = empty).
     points: [(f64, ProfilePoint); 2],
+    /// Whether the left and right wheels are on their rails (rows C2, C4 active).
+    on_rail: [bool; 2],
+    /// The dependent coordinates of the active rows (first `n_dep`).
+    dep_now: [LocalCoord; 4],
+    n_dep: usize,
+    lift: LiftSettings,
 }
 
 impl KecConstraint {
@@ -108,23 +216,32 @@ impl KecConstraint {
         Self {
             name: name.into(),
             bodies: [wheelset],
-            dep: [
-                LocalCoord::Body {
-                    slot: 0,
-                    coord: Coord::Z,
-                },
-                LocalCoord::Body {
-                    slot: 0,
-                    coord: Coord::Roll,
-                },
-                LocalCoord::Extra(0),
-                LocalCoord::Extra(1),
-            ],
+            dep: DEP_BOTH,
             ws,
             rail_level: 0.0,
             initial,
             points: [(f64::NAN, EMPTY_POINT); 2],
+            on_rail: [true; 2],
+            dep_now: DEP_BOTH,
+            n_dep: 4,
+            lift: LiftSettings::default(),
         }
+    }
+
+    /// Uses `lift` for the wheels' lift-off and landing.
+    pub fn with_lift(mut self, lift: LiftSettings) -> Self {
+        self.lift = lift;
+        self
+    }
+
+    /// The lift-off and landing settings.
+    pub fn lift(&self) -> &LiftSettings {
+        &self.lift
+    }
+
+    /// Whether the `side` wheel is on its rail (its vertical row of Eq. 9 active).
+    pub fn on_rail(&self, side: Side) -> bool {
+        self.on_rail[side_index(side)]
     }
 
     /// The profile points at `x.s_left`, `x.s_right`, evaluated only when
@@ -183,7 +300,38 @@ impl Constraint for KecConstraint {
         vec![("s_lk".into(), "m".into()), ("s_rk".into(), "m".into())]
     }
     fn dependent(&self) -> &[LocalCoord] {
-        &self.dep
+        &self.dep_now[..self.n_dep]
+    }
+    fn unilateral_rows(&self) -> &[usize] {
+        &LIFT_ROWS
+    }
+    fn is_row_active(&self, row: usize) -> bool {
+        match row {
+            1 => self.on_rail[0],
+            3 => self.on_rail[1],
+            _ => true,
+        }
+    }
+    fn set_row_active(&mut self, row: usize, active: bool) {
+        match row {
+            1 => self.on_rail[0] = active,
+            3 => self.on_rail[1] = active,
+            _ => return,
+        }
+        let (dep, n): (&[LocalCoord], usize) = match self.on_rail {
+            [true, true] => (&self.dep, 4),
+            [true, false] | [false, true] => (&DEP_ONE, 3),
+            [false, false] => (&DEP_ONE[..2], 2),
+        };
+        self.dep_now[..n].copy_from_slice(dep);
+        self.n_dep = n;
+    }
+    fn unilateral_law(&self, _row: usize) -> UnilateralLaw {
+        UnilateralLaw {
+            release_tension: self.lift.release_tension,
+            restitution: self.lift.restitution,
+            min_rebound_speed: self.lift.min_rebound_speed,
+        }
     }
     fn residual_in_place(&mut self, ctx: &ConstraintContext, c: &mut [f64]) {
         let irr = irregularity(&ctx.track.irregularities().at(ctx.q[S]));
@@ -257,9 +405,6 @@ pub struct CreepSettings {
     /// Smallest rolling speed used to normalise creepages, m/s (default 0.1):
     /// creepages are velocity differences over max(|V|, this).
     pub min_speed: f64,
-    /// Tension in a wheel's Eq. 11 normal force above which the run stops as
-    /// a lift-off, N (default [`LIFT_OFF_FORCE`] = 500 N).
-    pub lift_off_force: f64,
     /// How a two-point zone's normal force is shared between tread and
     /// flange (default: the paper's Eq. 11/12).
     pub split: TwoPointSplit,
@@ -267,8 +412,8 @@ pub struct CreepSettings {
 
 impl CreepSettings {
     /// Steel wheel on steel rail (E = 210 GPa, nu = 0.28) with Polach's law
-    /// `polach`, B >= 1 1/m, 0.1 m/s on the rolling speed, 500 N lift-off
-    /// tension and the paper's two-point split.
+    /// `polach`, B >= 1 1/m, 0.1 m/s on the rolling speed and the paper's
+    /// two-point split.
     pub fn steel(polach: PolachCreep) -> Self {
         let steel = ElasticMaterial::new(210e9, 0.28).expect("valid steel constants");
         Self {
@@ -277,15 +422,14 @@ impl CreepSettings {
             polach,
             min_relative_lateral_curvature: 1.0,
             min_speed: 0.1,
-            lift_off_force: LIFT_OFF_FORCE,
             split: TwoPointSplit::Paper,
         }
     }
 
-    /// Checks the numeric settings (positive floors and speed, non-negative
-    /// lift-off tension), naming the field.
+    /// Checks the numeric settings (positive floor and speed), naming the
+    /// field.
     pub fn validate(&self) -> Result<(), KecError> {
-        let checks: [(&'static str, f64, bool, &'static str); 3] = [
+        let checks: [(&'static str, f64, bool, &'static str); 2] = [
             (
                 "min_relative_lateral_curvature",
                 self.min_relative_lateral_curvature,
@@ -297,12 +441,6 @@ impl CreepSettings {
                 self.min_speed,
                 self.min_speed > 0.0,
                 "a positive speed in m/s",
-            ),
-            (
-                "lift_off_force",
-                self.lift_off_force,
-                self.lift_off_force >= 0.0,
-                "a non-negative force in N",
             ),
         ];
         for (name, value, ok, expected) in checks {
@@ -376,10 +514,11 @@ pub struct KecCreepForce {
     shape_cache: [[Cell<Option<CachedShape>>; 2]; 2],
 }
 
-/// Tension in a wheel's KEC normal force (from the previous step's
-/// reactions, Eq. 11) above which the run stops as a lift-off/derailment, N.
-/// Unilateral contact cannot pull; a small tolerance lets a single step of
-/// numerical noise at a flange impact pass.
+/// Default tension of a wheel's vertical reaction (the KEC multipliers of
+/// its vertical row) at which the wheel's constraint rows are released
+/// ([`LiftSettings::release_tension`]), N. Unilateral contact cannot pull;
+/// the small tolerance is a hysteresis against releasing a freshly landed
+/// wheel on round-off.
 pub const LIFT_OFF_FORCE: f64 = 500.0;
 
 /// Largest move of a real contact point (on wheel and rail, m) over which a
@@ -438,7 +577,34 @@ impl KecCreepForce {
         let irr = irregularity(&ctx.track().irregularities().at(q[S]));
         let mut r = [0.0; 4];
         self.ws.residual_in_place(q[Y], &x, &irr, &mut r);
-        r.iter().fold(0.0f64, |m, e| m.max(e.abs()))
+        (0..4)
+            .filter(|&i| ctx.row_active(self.constraint, i))
+            .fold(0.0f64, |m, i| m.max(r[i].abs()))
+    }
+
+    /// Whether the left and right wheels are on their rails (the
+    /// constraint's vertical rows active) in `ctx`.
+    fn on_rail(&self, ctx: &ForceContext) -> [bool; 2] {
+        LIFT_ROWS.map(|row| ctx.row_active(self.constraint, row))
+    }
+
+    /// The vertical gaps of the left and right wheels above their knife
+    /// edges (rows C2, C4 of Eq. 9 at the state of `ctx`; 0 up to the
+    /// constraint tolerance while on the rail), m.
+    pub fn lift_heights(&self, ctx: &ForceContext) -> [f64; 2] {
+        let q = ctx.body_q(self.bodies[0]);
+        let x = KecState {
+            zbar: q[Z] - self.ws.r0() - self.rail_level,
+            roll: q[ROLL],
+            s_left: ctx.extras(self.constraint)[0],
+            s_right: ctx.extras(self.constraint)[1],
+        };
+        let irr = irregularity(&ctx.track().irregularities().at(q[S]));
+        let (pl, pr) = self.ws.profile_points_cached(x.s_left, x.s_right);
+        let mut r = [0.0; 4];
+        self.ws
+            .residual_at_points_in_place(q[Y], &x, &irr, &pl, &pr, &mut r);
+        LIFT_ROWS.map(|row| r[row])
     }
 
     fn point_creep(
@@ -570,9 +736,12 @@ impl KecCreepForce {
                 self.ws.lateral_datum(),
             );
         }
-        let normal = self
-            .ws
-            .normal_forces_split(&kec, &reaction, self.settings.split)?;
+        let normal = self.ws.normal_forces_on_rails(
+            &kec,
+            &reaction,
+            self.settings.split,
+            self.on_rail(ctx),
+        )?;
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = ctx.kinematics(b).rotation_without_pitch;
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
@@ -625,40 +794,45 @@ impl ForceElement for KecCreepForce {
             self.checked = true;
         }
         let b = self.bodies[0];
-        // The wrenches go straight into `out`; on a lift-off error below the
-        // engine discards them with the evaluation.
-        let (_, normal, _) = self
-            .evaluate_with(ctx, &mut |_, _, pc| {
-                let (f, m) = pc.forces.to_common_frame(&pc.frame);
-                out.add_force_at_offset(b, &pc.arm, &f);
-                out.add_torque(b, &m);
-            })
-            .map_err(|e| EngineError::ForceElement {
-                time: ctx.t(),
-                element: self.name.clone(),
-                recoverable: e.is_recoverable(),
-                reason: e.to_string(),
-            })?;
-        for w in [&normal.left, &normal.right] {
-            if w.resultant < -self.settings.lift_off_force {
-                let q = ctx.body_q(self.bodies[0]);
+        let extras = ctx.extras(self.constraint);
+        for (side, s) in [(Side::Left, extras[0]), (Side::Right, extras[1])] {
+            let (lo, hi) = self.ws.profile(side).s_range();
+            if !(lo..=hi).contains(&s) {
+                let q = ctx.body_q(b);
                 return Err(EngineError::ForceElement {
                     time: ctx.t(),
                     element: self.name.clone(),
                     reason: format!(
-                        "wheel lift-off: the {} wheel's normal force is {:.2} kN (the KEC constraint would have to pull \
-                         it onto the rail) at s = {:.2} m, y = {:.2} mm, roll = {:.2} mrad: the wheelset derails or climbs \
-                         (a constraint contact cannot separate; an elastic contact model can follow wheel lift)",
-                        w.side,
-                        w.resultant * 1e-3,
+                        "derailment at s = {:.2} m (y = {:.1} mm, z = {:+.1} mm above the constraint's datum, \
+                         roll = {:.1} mrad): the {side} wheel's contact parameter s^k = {:.2} mm left its \
+                         equivalent profile [{:.2}, {:.2}] mm (the contact table's lateral range): the \
+                         flange has climbed past the tabulated flank",
                         q[S],
                         q[Y] * 1e3,
-                        q[ROLL] * 1e3
+                        (q[Z] - self.ws.r0() - self.rail_level) * 1e3,
+                        q[ROLL] * 1e3,
+                        s * 1e3,
+                        lo * 1e3,
+                        hi * 1e3
                     ),
                     recoverable: false,
                 });
             }
         }
+        // The wrenches go straight into `out` (a lifted wheel has no normal
+        // force and so no creep force; the engine releases and re-attaches
+        // the constraint's rows, see `LiftSettings`).
+        self.evaluate_with(ctx, &mut |_, _, pc| {
+            let (f, m) = pc.forces.to_common_frame(&pc.frame);
+            out.add_force_at_offset(b, &pc.arm, &f);
+            out.add_torque(b, &m);
+        })
+        .map_err(|e| EngineError::ForceElement {
+            time: ctx.t(),
+            element: self.name.clone(),
+            recoverable: e.is_recoverable(),
+            reason: e.to_string(),
+        })?;
         Ok(())
     }
     /// Per wheel (`left.`/`right.`): `fn` resultant F^n, `tread_fn` F^t,
@@ -675,7 +849,10 @@ impl ForceElement for KecCreepForce {
     /// of Eq. 9) plus the creep forces; `y_over_q` the derailment quotient
     /// Y/Q of these applied forces with Y toward the track centre (to
     /// compare with Nadal's limit); `tgamma` the wear number sum
-    /// |Fx cx + Fy cy| over the points (N). Per wheelset: `track_shifting`
+    /// |Fx cx + Fy cy| over the points (N); `lift` the wheel's height above
+    /// its knife edge (the gap of its vertical row of Eq. 9, m: 0 on the
+    /// rail, positive while lifted) and `on_rail` 1 while the wheel's
+    /// constraint rows are attached, 0 while released. Per wheelset: `track_shifting`
     /// the sum of `y` of both wheels (N, positive left: the lateral force of
     /// the rails on the wheelset), `lateral_error` the lateral sum of the
     /// real-point normal forces minus the constraint's lateral reaction (N,
@@ -702,6 +879,8 @@ impl ForceElement for KecCreepForce {
         };
         let at = ctx.kinematics(self.bodies[0]).track_rotation;
         let n = OUTPUT_FIELDS.len();
+        let lift = self.lift_heights(ctx);
+        let on_rail = self.on_rail(ctx);
         let mut shifting = 0.0;
         for (k, (w, pts)) in [(st.normal.left, st.left), (st.normal.right, st.right)]
             .iter()
@@ -743,6 +922,8 @@ impl ForceElement for KecCreepForce {
                 q,
                 if q > 0.0 { inward * y / q } else { f64::NAN },
                 tgamma,
+                lift[k],
+                if on_rail[k] { 1.0 } else { 0.0 },
             ]);
         }
         out[2 * n] = shifting;
@@ -753,7 +934,7 @@ impl ForceElement for KecCreepForce {
 
 /// Per-wheel outputs of [`KecCreepForce`] (names and units; the same names
 /// as `contact-elastic`'s, so runs compare column by column).
-const OUTPUT_FIELDS: [(&str, &str); 13] = [
+const OUTPUT_FIELDS: [(&str, &str); 15] = [
     ("fn", "N"),
     ("tread_fn", "N"),
     ("flange_fn", "N"),
@@ -767,6 +948,8 @@ const OUTPUT_FIELDS: [(&str, &str); 13] = [
     ("q", "N"),
     ("y_over_q", "1"),
     ("tgamma", "N"),
+    ("lift", "m"),
+    ("on_rail", "1"),
 ];
 
 #[cfg(test)]

@@ -377,6 +377,51 @@ impl KecWheelset {
     }
 }
 
+impl KecWheelset {
+    /// [`Self::normal_forces_split`] with a wheel off its rail
+    /// (`on_rail[0]` left, `[1]` right; issue 17: released KEC rows). A
+    /// lifted wheel carries no force (its points are where it would touch,
+    /// for outputs). A wheel alone on its rail takes the whole reaction's
+    /// vertical component `r.vertical` at its Eq. 10 point along the real
+    /// normal (the vertical row of Eq. 11 with one unknown; the roll row
+    /// cannot also hold with one force), split by Eq. 12 in a two-point
+    /// zone whatever `split` says. With both wheels on their rails this is
+    /// exactly [`Self::normal_forces_split`]. No allocation.
+    pub fn normal_forces_on_rails(
+        &self,
+        x: &KecState,
+        r: &WheelsetReaction,
+        split: TwoPointSplit,
+        on_rail: [bool; 2],
+    ) -> Result<KecNormalForces, KecError> {
+        if on_rail == [true, true] {
+            return self.normal_forces_split(x, r, split);
+        }
+        let cl = self.left().real_contact(x.s_left);
+        let cr = self.right().real_contact(x.s_right);
+        let on_force = |c: &RealContact| {
+            let n = rot(x.roll, c.resultant_point().normal);
+            if n.y.abs() > 1e-9 {
+                r.vertical / n.y
+            } else {
+                0.0
+            }
+        };
+        let fl = if on_rail[0] { on_force(&cl) } else { 0.0 };
+        let fr = if on_rail[1] { on_force(&cr) } else { 0.0 };
+        let left = wheel_forces(Side::Left, fl, &cl)?;
+        let right = wheel_forces(Side::Right, fr, &cr)?;
+        Ok(KecNormalForces {
+            left,
+            right,
+            reaction_torque: r.roll,
+            applied_torque: left.applied_torque() + right.applied_torque(),
+            reaction_lateral: r.lateral,
+            applied_lateral: applied_lateral(&left, x.roll) + applied_lateral(&right, x.roll),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -71,7 +71,10 @@ pub mod test_models;
 pub use constraint::{
     KecCounts, KecState, KecWheelset, NewtonInfo, NewtonOptions, RailIrregularity,
 };
-pub use element::{CreepSettings, KecConstraint, KecContactState, KecCreepForce, PointCreep};
+pub use element::{
+    CreepSettings, KecConstraint, KecContactState, KecCreepForce, LIFT_ROWS, LiftSettings,
+    PointCreep,
+};
 pub use error::KecError;
 pub use forces::{
     KecNormalForces, TwoPointSplit, WheelNormalForces, WheelsetReaction,

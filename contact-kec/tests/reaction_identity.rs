@@ -259,13 +259,6 @@ fn creep_settings_name_the_bad_field() {
                 ..ok
             },
         ),
-        (
-            "lift_off_force",
-            CreepSettings {
-                lift_off_force: -1.0,
-                ..ok
-            },
-        ),
     ] {
         let e = s.validate().expect_err(field).to_string();
         assert!(e.contains(field), "{field}: {e}");

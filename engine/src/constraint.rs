@@ -102,9 +102,38 @@ pub trait Constraint: Send {
             .map(|k| (format!("extra{k}"), String::new()))
             .collect()
     }
-    /// The coordinates it makes dependent, one per equation. Every extra must
-    /// be among them.
+    /// The coordinates it makes dependent, one per *active* equation (all
+    /// equations unless some [`Constraint::unilateral_rows`] are released).
+    /// Every extra must be among them.
     fn dependent(&self) -> &[LocalCoord];
+    /// Equations that are unilateral contacts (paper Sect. 2: constraints
+    /// that are deleted when their reaction pulls and added back when the
+    /// bodies touch again). Convention for such a row `i`: `C_i > 0` when
+    /// the surfaces are apart, and the reaction `-lambda_i dC_i/dq` pushes
+    /// them apart (compressive) when `lambda_i < 0`. Default: none.
+    fn unilateral_rows(&self) -> &[usize] {
+        &[]
+    }
+    /// Whether equation `row` is active (default: always). A released
+    /// unilateral row is still evaluated by the residual (its value is the
+    /// gap) but has no multiplier and makes no coordinate dependent.
+    fn is_row_active(&self, row: usize) -> bool {
+        let _ = row;
+        true
+    }
+    /// Releases (`false`) or re-attaches (`true`) the unilateral equation
+    /// `row`; afterwards [`Constraint::dependent`] lists one coordinate per
+    /// active equation. Called by the engine only, at events
+    /// ([`crate::System::switch_unilateral`]). Default: ignored (no
+    /// unilateral rows).
+    fn set_row_active(&mut self, row: usize, active: bool) {
+        let _ = (row, active);
+    }
+    /// The release and landing law of the unilateral equation `row`.
+    fn unilateral_law(&self, row: usize) -> UnilateralLaw {
+        let _ = row;
+        UnilateralLaw::default()
+    }
     /// Residual `C(q, t)` (`m` values).
     fn residual_in_place(&mut self, ctx: &ConstraintContext, c: &mut [f64]);
     /// Jacobian `C_q` with respect to the local coordinates: `m x n_local`,
@@ -133,6 +162,35 @@ pub trait Constraint: Send {
         gamma: &mut [f64],
     ) {
         finite_difference_gamma(self, ctx, scratch, gamma);
+    }
+}
+
+/// How a unilateral constraint row ([`Constraint::unilateral_rows`]) is
+/// released and re-attached (paper Sect. 2: monitor the multipliers for
+/// pulling forces; at a new contact, an impulse-momentum balance with a
+/// coefficient of restitution).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnilateralLaw {
+    /// Tension `lambda_i` (the row's dual units, N for a gap in m) above which
+    /// the row is released (default 0). A positive value is a hysteresis: a
+    /// freshly landed row is not released again by round-off.
+    pub release_tension: f64,
+    /// Newton's coefficient of restitution at landing, 0..1 (default 0: a
+    /// plastic landing, the row stays attached).
+    pub restitution: f64,
+    /// Separation speed after the landing impulse below which the landing is
+    /// plastic whatever the restitution, m/s (default 0.01; ends a bouncing
+    /// sequence in a finite number of events).
+    pub min_rebound_speed: f64,
+}
+
+impl Default for UnilateralLaw {
+    fn default() -> Self {
+        Self {
+            release_tension: 0.0,
+            restitution: 0.0,
+            min_rebound_speed: 0.01,
+        }
     }
 }
 

@@ -45,6 +45,8 @@ pub struct ForceContext<'a> {
     pub(crate) track: &'a Track,
     pub(crate) reactions: &'a [f64],
     pub(crate) reaction_offsets: &'a [usize],
+    /// Whether each multiplier's equation is active (same layout as `reactions`).
+    pub(crate) row_active: &'a [bool],
     pub(crate) extra_offsets: &'a [usize],
     /// The internal states of the element being evaluated (see
     /// [`ForceElement::num_states`]); empty for elements without any.
@@ -107,6 +109,12 @@ impl<'a> ForceContext<'a> {
     /// constraint in m).
     pub fn reactions(&self, c: ConstraintHandle) -> &[f64] {
         &self.reactions[self.reaction_offsets[c.0]..self.reaction_offsets[c.0 + 1]]
+    }
+    /// Whether equation `row` of constraint `c` is active (a released
+    /// unilateral row, [`crate::Constraint::unilateral_rows`], is not; its
+    /// multiplier is then 0).
+    pub fn row_active(&self, c: ConstraintHandle, row: usize) -> bool {
+        self.row_active[self.reaction_offsets[c.0] + row]
     }
     /// The current values of the evaluated element's own internal states
     /// ([`ForceElement::num_states`] of them, in the element's units).

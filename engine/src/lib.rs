@@ -55,7 +55,7 @@ pub mod test_models;
 pub use body::{BodyHandle, BodyKinematics, Coord, RigidBody};
 pub use constraint::{
     Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch, LocalCoord,
-    PrescribedCoordinate, finite_difference_gamma,
+    PrescribedCoordinate, UnilateralLaw, finite_difference_gamma,
 };
 pub use error::EngineError;
 pub use force::{
@@ -70,4 +70,7 @@ pub use suspension::{
     Anchor, AntiRollBar, Attachment, BumpStop, BumpStopSides, BushingParameters, ForceTable,
     FrameTerms, GeneralBushing, SeriesSpringDamper, TractionLink,
 };
-pub use system::{EngineStats, Formulation, System, SystemBuilder, SystemOptions};
+pub use system::{
+    EngineStats, Formulation, GAP_TOLERANCE, System, SystemBuilder, SystemOptions, UnilateralEvent,
+    UnilateralEventKind,
+};

@@ -278,42 +278,131 @@ pub fn simulate_with_progress(
         time: opts.t0,
         reason: e.to_string(),
     };
-    // (system, integrator stats, t reached, result)
-    let (system, stats, t, res) = match opts.solver {
-        SolverChoice::DormandPrince => {
-            match DormandPrince::new(system, opts.t0, &x0, opts.solver_options.clone()) {
+    let mut system = Some(system);
+    let mut t = opts.t0;
+    let mut x = x0;
+    let mut k: u64 = 1;
+    let mut stats = Stats::default();
+    let mut guard = ZenoGuard::default();
+    loop {
+        let sys = system.take().expect("the system between segments");
+        // (system, integrator stats, t reached, result)
+        let (sys, seg_stats, t_seg, res) = match opts.solver {
+            SolverChoice::DormandPrince => {
+                match DormandPrince::new(sys, t, &x, opts.solver_options.clone()) {
+                    Ok(integ) => {
+                        let (integ, res) =
+                            run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
+                        let (t, stats) = (integ.t(), *integ.stats());
+                        (Some(integ.into_problem()), stats, t, res)
+                    }
+                    Err(e) => (None, Stats::default(), t, Err(start_err(e))),
+                }
+            }
+            SolverChoice::Ndf => match Ndf::new(sys, t, &x, opts.solver_options.clone()) {
                 Ok(integ) => {
-                    let (integ, res) = run_integrator(integ, opts, &mut ts, &mut out, progress);
+                    let (integ, res) =
+                        run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
                     let (t, stats) = (integ.t(), *integ.stats());
                     (Some(integ.into_problem()), stats, t, res)
                 }
-                Err(e) => (None, Stats::default(), opts.t0, Err(start_err(e))),
+                Err(e) => (None, Stats::default(), t, Err(start_err(e))),
+            },
+        };
+        add_stats(&mut stats, &seg_stats);
+        match res {
+            Ok(SegmentEnd::Finished) => {
+                let wall = start.elapsed().as_secs_f64();
+                let system = sys.expect("a finished run returns its system");
+                return Ok(SimulationResult {
+                    series: ts,
+                    engine_stats: *system.stats(),
+                    integrator_stats: stats,
+                    wall_time: wall,
+                    t_reached: t_seg,
+                    system: Some(system),
+                });
+            }
+            Ok(SegmentEnd::Switch { t: te, x: xe, row }) => {
+                let mut sys = sys.expect("a segment that ends at an event returns its system");
+                let r = guard
+                    .check(te)
+                    .and_then(|_| sys.switch_unilateral(te, &xe, row));
+                match r {
+                    Ok(xn) => {
+                        x = xn;
+                        t = te;
+                        system = Some(sys);
+                    }
+                    Err(e) => {
+                        let wall = start.elapsed().as_secs_f64();
+                        return Err(fail(e, ts, Some(sys), te, stats, wall));
+                    }
+                }
+            }
+            Err(e) => {
+                let wall = start.elapsed().as_secs_f64();
+                return Err(fail(e, ts, sys, t_seg, stats, wall));
             }
         }
-        SolverChoice::Ndf => match Ndf::new(system, opts.t0, &x0, opts.solver_options.clone()) {
-            Ok(integ) => {
-                let (integ, res) = run_integrator(integ, opts, &mut ts, &mut out, progress);
-                let (t, stats) = (integ.t(), *integ.stats());
-                (Some(integ.into_problem()), stats, t, res)
-            }
-            Err(e) => (None, Stats::default(), opts.t0, Err(start_err(e))),
-        },
-    };
-    let wall = start.elapsed().as_secs_f64();
-    match res {
-        Ok(()) => {
-            let system = system.expect("a finished run returns its system");
-            Ok(SimulationResult {
-                series: ts,
-                engine_stats: *system.stats(),
-                integrator_stats: stats,
-                wall_time: wall,
-                t_reached: t,
-                system: Some(system),
-            })
-        }
-        Err(e) => Err(fail(e, ts, system, t, stats, wall)),
     }
+}
+
+/// Sums the counters of consecutive integrator segments.
+fn add_stats(total: &mut Stats, s: &Stats) {
+    total.steps += s.steps;
+    total.rejected_steps += s.rejected_steps;
+    total.error_test_failures += s.error_test_failures;
+    total.rhs_evals += s.rhs_evals;
+    total.jacobian_evals += s.jacobian_evals;
+    total.lu_factorisations += s.lu_factorisations;
+    total.newton_iterations += s.newton_iterations;
+    total.newton_failures += s.newton_failures;
+    total.recoverable_rhs_failures += s.recoverable_rhs_failures;
+    total.projections += s.projections;
+}
+
+/// Unilateral switches closer together than [`ZenoGuard::WINDOW`] in a row
+/// more than [`ZenoGuard::MAX`] times stop the run (a contact chattering
+/// without time advancing).
+#[derive(Debug, Default)]
+struct ZenoGuard {
+    last: Option<f64>,
+    count: usize,
+}
+
+impl ZenoGuard {
+    const WINDOW: f64 = 1e-9;
+    const MAX: usize = 50;
+    fn check(&mut self, t: f64) -> Result<(), EngineError> {
+        if self.last.is_some_and(|l| t - l < Self::WINDOW) {
+            self.count += 1;
+        } else {
+            self.count = 0;
+        }
+        self.last = Some(t);
+        if self.count > Self::MAX {
+            return Err(EngineError::Integrator {
+                time: t,
+                reason: format!(
+                    "{} unilateral contact switches within {} s of each other: the contact chatters \
+                     (Zeno); try a positive release tension or a larger restitution threshold",
+                    Self::MAX,
+                    Self::WINDOW
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a segment of integration (one integrator, one state layout) ended.
+enum SegmentEnd {
+    /// At the end time.
+    Finished,
+    /// At a unilateral event at `t` (state `x` in the segment's layout) of
+    /// the unilateral row `row` ([`System::pending_unilateral`]).
+    Switch { t: f64, x: Vec<f64>, row: usize },
 }
 
 /// Earliest crossing of a track joint by any body in `(t_prev, t_now]`,
@@ -399,19 +488,83 @@ fn record_until<I: Integrator<System>>(
 /// the body's coordinate velocities are remapped so that its absolute
 /// velocity is continuous ([`System::cross_track_joint_in_place`]) and the
 /// integrator restarts there.
+///
+/// A unilateral switch ([`System::switch_unilateral`]) changes the state's
+/// dimension, which one integrator cannot follow: this function stops there
+/// with an error; [`simulate`] restarts a new integrator at each switch.
 pub fn run_integrator<I: Integrator<System>>(
-    mut integ: I,
+    integ: I,
     opts: &SimulationOptions,
     ts: &mut TimeSeries,
     out: &mut [f64],
     progress: &mut dyn FnMut(f64),
 ) -> (I, Result<(), EngineError>) {
-    let mut x = vec![0.0; integ.state().len()];
     let mut k: u64 = 1;
+    let (integ, res) = run_segment(integ, opts, ts, out, &mut k, progress);
+    let res = match res {
+        Ok(SegmentEnd::Finished) => Ok(()),
+        Ok(SegmentEnd::Switch { t, .. }) => Err(EngineError::Integrator {
+            time: t,
+            reason:
+                "a unilateral constraint row switches here, which changes the state's dimension: \
+                     run the system with engine::simulate"
+                    .into(),
+        }),
+        Err(e) => Err(e),
+    };
+    (integ, res)
+}
+
+/// The earliest time in the last step at which a unilateral row must switch
+/// (the system's indicator turns positive), by bisection on the dense
+/// output, and that row. Call when the accepted state has a pending switch.
+fn locate_unilateral<I: Integrator<System>>(
+    integ: &mut I,
+    x: &mut [f64],
+    row_now: usize,
+) -> Result<(f64, usize), EngineError> {
+    let (t0, t1) = (integ.t_previous(), integ.t());
+    let (mut lo, mut hi) = (t0, t1);
+    let mut row = row_now;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        integ
+            .interpolate_in_place(mid, x)
+            .map_err(|e| EngineError::Integrator {
+                time: mid,
+                reason: e.to_string(),
+            })?;
+        integ.problem_mut().evaluate_for_output(mid, x)?;
+        match integ.problem_mut().pending_unilateral() {
+            Some(u) => {
+                hi = mid;
+                row = u;
+            }
+            None => lo = mid,
+        }
+    }
+    Ok((hi, row))
+}
+
+/// [`run_integrator`]'s loop, ending at the end time or at the first
+/// unilateral switch; `k` is the index of the next output time.
+fn run_segment<I: Integrator<System>>(
+    mut integ: I,
+    opts: &SimulationOptions,
+    ts: &mut TimeSeries,
+    out: &mut [f64],
+    k: &mut u64,
+    progress: &mut dyn FnMut(f64),
+) -> (I, Result<SegmentEnd, EngineError>) {
+    let mut x = vec![0.0; integ.state().len()];
     let nb = integ.problem().bodies().len();
     let mut s_prev: Vec<f64> = (0..nb).map(|b| integ.problem().q()[6 * b]).collect();
     // Reused every step (no allocation per step).
     let mut s_now = vec![0.0; nb];
+    let unilateral = integ.problem().has_unilateral();
     if let Err(e) = integ.set_stop_time(Some(opts.t_end)) {
         let t = integ.t();
         let err = integrator_error(integ.problem_mut(), e, t);
@@ -431,12 +584,39 @@ pub fn run_integrator<I: Integrator<System>>(
         for (b, s) in s_now.iter_mut().enumerate() {
             *s = integ.problem().q()[6 * b];
         }
+        let pending = if unilateral {
+            integ.problem_mut().pending_unilateral()
+        } else {
+            None
+        };
         let crossing = match find_joint_crossing(&mut integ, &s_prev, &s_now, &mut x) {
             Ok(c) => c,
             Err(e) => return (integ, Err(e)),
         };
+        if let Some(u) = pending {
+            let (te, row) = match locate_unilateral(&mut integ, &mut x, u) {
+                Ok(r) => r,
+                Err(e) => return (integ, Err(e)),
+            };
+            if crossing.is_none_or(|(tc, _)| te < tc) {
+                if let Err(e) = record_until(&mut integ, opts, k, te, &mut x, ts, out) {
+                    return (integ, Err(e));
+                }
+                if let Err(e) = integ.interpolate_in_place(te, &mut x) {
+                    return (
+                        integ,
+                        Err(EngineError::Integrator {
+                            time: te,
+                            reason: e.to_string(),
+                        }),
+                    );
+                }
+                progress(te);
+                return (integ, Ok(SegmentEnd::Switch { t: te, x, row }));
+            }
+        }
         if let Some((tc, b)) = crossing {
-            if let Err(e) = record_until(&mut integ, opts, &mut k, tc, &mut x, ts, out) {
+            if let Err(e) = record_until(&mut integ, opts, k, tc, &mut x, ts, out) {
                 return (integ, Err(e));
             }
             let r = integ
@@ -468,13 +648,18 @@ pub fn run_integrator<I: Integrator<System>>(
             }
             continue;
         }
+        if unilateral {
+            // The bisection above did not run: the system still holds the
+            // accepted state.
+            integ.problem_mut().track_unilateral_gaps();
+        }
         std::mem::swap(&mut s_prev, &mut s_now);
-        if let Err(e) = record_until(&mut integ, opts, &mut k, t_now, &mut x, ts, out) {
+        if let Err(e) = record_until(&mut integ, opts, k, t_now, &mut x, ts, out) {
             return (integ, Err(e));
         }
         progress(t_now);
         if matches!(outcome, integrators::StepOutcome::ReachedStop) || t_now >= opts.t_end {
-            return (integ, Ok(()));
+            return (integ, Ok(SegmentEnd::Finished));
         }
     }
 }

@@ -50,6 +50,10 @@ use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceHandle, OutputName};
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
 
+mod unilateral;
+use unilateral::UnilateralRow;
+pub use unilateral::{GAP_TOLERANCE, UnilateralEvent, UnilateralEventKind};
+
 /// How constrained systems are written for the integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Formulation {
@@ -193,8 +197,12 @@ struct ConstraintSlot {
     global: Vec<usize>,
     /// Local index -> cluster-local index.
     cluster_local: Vec<usize>,
+    /// Offset of its first active equation in the cluster's equations.
     eq_offset: usize,
+    /// Number of equations (active or not: its multipliers' count).
     m: usize,
+    /// Its active equations (all unless a unilateral row is released).
+    rows: Vec<usize>,
     q: Vec<f64>,
     qd: Vec<f64>,
     c: Vec<f64>,
@@ -254,6 +262,76 @@ struct Cluster {
 }
 
 impl Cluster {
+    /// A cluster of `bodies` with local coordinates `coords` and constraints
+    /// `cons`; its equation layout is set by [`Cluster::set_layout`].
+    fn new(bodies: Vec<usize>, coords: Vec<usize>, cons: Vec<usize>) -> Self {
+        let n = coords.len();
+        Self {
+            bodies,
+            coords,
+            cons,
+            n,
+            m: 0,
+            ni: 0,
+            dep: Vec::new(),
+            ind: Vec::new(),
+            c: Vec::new(),
+            cq: Vec::new(),
+            mr: 0,
+            coupling: Vec::new(),
+            lu: Vec::new(),
+            piv: Vec::new(),
+            rhs: Vec::new(),
+            gamma: Vec::new(),
+            b: Vec::new(),
+            mb: Vec::new(),
+            mc: vec![0.0; n],
+            ctil: vec![0.0; n],
+            qv: vec![0.0; n],
+            mred: Vec::new(),
+            pivr: Vec::new(),
+            red: Vec::new(),
+            aug: Vec::new(),
+            piva: Vec::new(),
+            auxa: Vec::new(),
+            lu_valid: false,
+        }
+    }
+
+    /// Sets `m` active equations (the first `mr` not unit rows) with the
+    /// cluster-local dependent coordinates `dep`, and sizes the buffers.
+    fn set_layout(&mut self, m: usize, mr: usize, dep: Vec<usize>, formulation: Formulation) {
+        let n = self.n;
+        let ind: Vec<usize> = (0..n).filter(|i| !dep.contains(i)).collect();
+        let ni = ind.len();
+        let na = n + m;
+        self.m = m;
+        self.mr = mr;
+        self.dep = dep;
+        self.ind = ind;
+        self.ni = ni;
+        self.c = vec![0.0; m];
+        self.cq = vec![0.0; m * n];
+        self.coupling = vec![0.0; mr * (m - mr)];
+        self.lu = vec![0.0; mr * mr];
+        self.piv = vec![0; mr];
+        self.rhs = vec![0.0; m.max(n)];
+        self.gamma = vec![0.0; m];
+        self.b = vec![0.0; n * ni];
+        self.mb = vec![0.0; n * ni];
+        self.mred = vec![0.0; ni * ni];
+        self.pivr = vec![0; ni];
+        self.red = vec![0.0; ni];
+        self.aug = if formulation == Formulation::FullIndex1 {
+            vec![0.0; na * na]
+        } else {
+            Vec::new()
+        };
+        self.piva = vec![0; na];
+        self.auxa = vec![0.0; na];
+        self.lu_valid = false;
+    }
+
     /// Factors `C_qD` (columns `dep` of `cq`) with its unit rows eliminated:
     /// `C_qD = [[A, B], [0, I]]` (rows and columns `..mr`, then `mr..m`), so
     /// only `A` is LU-factored and `B` is kept in `coupling`. Returns the
@@ -322,6 +400,12 @@ pub struct System {
     extra_bounds: Vec<usize>,
     /// State index -> global q index for the position half.
     state_coords: Vec<usize>,
+    /// Whether each multiplier's equation is active (constraint order).
+    row_active: Vec<bool>,
+    /// The unilateral rows of all constraints.
+    unilateral: Vec<UnilateralRow>,
+    /// Releases and landings so far.
+    events: Vec<UnilateralEvent>,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
@@ -425,7 +509,6 @@ impl System {
             }
             i
         }
-        let mut is_dep = vec![false; n_q];
         for (ci, c) in constraints.iter().enumerate() {
             let name = c.name().to_string();
             let cb = c.bodies();
@@ -440,55 +523,21 @@ impl System {
                     ));
                 }
             }
-            let dep = c.dependent();
-            if dep.len() != c.num_equations() {
+            for &row in c.unilateral_rows() {
+                if row >= c.num_equations() {
+                    return Err(invalid(
+                        format!("constraint '{name}'"),
+                        format!("unilateral row {row} of {} equations", c.num_equations()),
+                    ));
+                }
+            }
+            if c.has_unit_jacobian_row() && c.num_equations() != 1 {
                 return Err(invalid(
                     format!("constraint '{name}'"),
-                    format!(
-                        "{} dependent coordinates for {} equations",
-                        dep.len(),
-                        c.num_equations()
-                    ),
+                    "a unit Jacobian row needs exactly one equation",
                 ));
             }
-            let ne = c.num_extras();
-            for k in 0..ne {
-                if !dep.contains(&crate::constraint::LocalCoord::Extra(k)) {
-                    return Err(invalid(
-                        format!("constraint '{name}'"),
-                        format!("extra coordinate {k} has no inertia and must be dependent"),
-                    ));
-                }
-            }
-            for d in dep {
-                let g = match *d {
-                    crate::constraint::LocalCoord::Body { slot, coord } => {
-                        if slot >= cb.len() {
-                            return Err(invalid(
-                                format!("constraint '{name}'"),
-                                format!("dependent body slot {slot}"),
-                            ));
-                        }
-                        6 * cb[slot].0 + coord.index()
-                    }
-                    crate::constraint::LocalCoord::Extra(k) => {
-                        if k >= ne {
-                            return Err(invalid(
-                                format!("constraint '{name}'"),
-                                format!("dependent extra {k}"),
-                            ));
-                        }
-                        extra_offset[ci] + k
-                    }
-                };
-                if is_dep[g] {
-                    return Err(invalid(
-                        format!("constraint '{name}'"),
-                        format!("coordinate {g} is already made dependent by another constraint"),
-                    ));
-                }
-                is_dep[g] = true;
-            }
+            let _ = ci;
             let r0 = find(&mut parent, cb[0].0);
             for b in &cb[1..] {
                 let r = find(&mut parent, b.0);
@@ -519,16 +568,7 @@ impl System {
         for cons in &mut cluster_cons {
             cons.sort_by_key(|&ci| constraints[ci].has_unit_jacobian_row());
         }
-        // State layout.
-        let state_coords: Vec<usize> = match options.formulation {
-            Formulation::Partitioned => (0..n_q).filter(|&g| !is_dep[g]).collect(),
-            Formulation::FullIndex1 => (0..n_q).collect(),
-        };
-        let mut state_index = vec![usize::MAX; n_q];
-        for (k, &g) in state_coords.iter().enumerate() {
-            state_index[g] = k;
-        }
-        // Constraint slots and clusters.
+        // Constraint slots and clusters (equation layout in `layout`).
         let mut slots: Vec<ConstraintSlot> = Vec::with_capacity(constraints.len());
         let mut clusters = Vec::with_capacity(clusters_bodies.len());
         let mut lambda_len = 0;
@@ -549,9 +589,6 @@ impl System {
                     .position(|&x| x == g)
                     .expect("coordinate in its cluster")
             };
-            let n = coords.len();
-            let mut m = 0;
-            let mut dep = Vec::new();
             for &ci in &cluster_cons[k] {
                 let c = &constraints[ci];
                 let cb_c = c.bodies();
@@ -561,16 +598,14 @@ impl System {
                 }
                 global.extend(extra_offset[ci]..extra_offset[ci] + c.num_extras());
                 let cluster_local: Vec<usize> = global.iter().map(|&g| local_of(g)).collect();
-                for d in c.dependent() {
-                    dep.push(cluster_local[d.index(cb_c.len())]);
-                }
                 let mc = c.num_equations();
                 let nl = global.len();
                 slot_tmp[ci] = Some(ConstraintSlot {
                     global,
                     cluster_local,
-                    eq_offset: m,
+                    eq_offset: 0,
                     m: mc,
+                    rows: Vec::with_capacity(mc),
                     q: vec![0.0; nl],
                     qd: vec![0.0; nl],
                     c: vec![0.0; mc],
@@ -579,61 +614,8 @@ impl System {
                     gamma: vec![0.0; mc],
                     scratch: ConstraintScratch::new(mc, nl),
                 });
-                m += mc;
             }
-            // Dependent index j is equation j (one dependent per equation);
-            // the unit rows are the trailing ones (sorted above).
-            let mut n_unit = 0;
-            for &ci in &cluster_cons[k] {
-                let c = &constraints[ci];
-                if c.has_unit_jacobian_row() {
-                    if c.num_equations() != 1 {
-                        return Err(invalid(
-                            format!("constraint '{}'", c.name()),
-                            "a unit Jacobian row needs exactly one equation",
-                        ));
-                    }
-                    n_unit += 1;
-                }
-            }
-            let mr = m - n_unit;
-            let ind: Vec<usize> = (0..n).filter(|i| !dep.contains(i)).collect();
-            let ni = ind.len();
-            let na = n + m;
-            clusters.push(Cluster {
-                bodies: cb.clone(),
-                coords,
-                cons: cluster_cons[k].clone(),
-                n,
-                m,
-                ni,
-                dep,
-                ind,
-                c: vec![0.0; m],
-                cq: vec![0.0; m * n],
-                coupling: vec![0.0; mr * n_unit],
-                mr,
-                lu: vec![0.0; mr * mr],
-                piv: vec![0; mr],
-                rhs: vec![0.0; m.max(n)],
-                gamma: vec![0.0; m],
-                b: vec![0.0; n * ni],
-                mb: vec![0.0; n * ni],
-                mc: vec![0.0; n],
-                ctil: vec![0.0; n],
-                qv: vec![0.0; n],
-                mred: vec![0.0; ni * ni],
-                pivr: vec![0; ni],
-                red: vec![0.0; ni],
-                aug: if options.formulation == Formulation::FullIndex1 {
-                    vec![0.0; na * na]
-                } else {
-                    Vec::new()
-                },
-                piva: vec![0; na],
-                auxa: vec![0.0; na],
-                lu_valid: false,
-            });
+            clusters.push(Cluster::new(cb.clone(), coords, cluster_cons[k].clone()));
         }
         for (ci, s) in slot_tmp.into_iter().enumerate() {
             let s = s.expect("every constraint is in a cluster");
@@ -641,6 +623,18 @@ impl System {
             reaction_offsets.push(lambda_len);
             let _ = ci;
             slots.push(s);
+        }
+        let mut unilateral = Vec::new();
+        for (ci, c) in constraints.iter().enumerate() {
+            for &row in c.unilateral_rows() {
+                unilateral.push(UnilateralRow {
+                    constraint: ci,
+                    row,
+                    multiplier: reaction_offsets[ci] + row,
+                    peak_gap: 0.0,
+                    released_at: f64::NAN,
+                });
+            }
         }
         // Initial full coordinates.
         let mut q = vec![0.0; n_q];
@@ -660,7 +654,6 @@ impl System {
             nz += f.num_states();
         }
         state_offsets.push(nz);
-        let nx = 2 * state_coords.len() + nz;
         let mut wrenches = BodyWrenches::new(nb);
         wrenches.state_rates = vec![0.0; nz];
         wrenches.clear();
@@ -668,7 +661,8 @@ impl System {
         let output_counts = forces.iter().map(|f| f.output_names().len()).collect();
         let mut extra_bounds = extra_offset.clone();
         extra_bounds.push(n_q);
-        Ok(System {
+        let n_lambda = lambda_len;
+        let mut sys = System {
             extra_bounds,
             output_counts,
             track_joints,
@@ -681,7 +675,10 @@ impl System {
             options,
             n_q,
             extra_offset,
-            state_coords,
+            state_coords: Vec::new(),
+            row_active: vec![true; n_lambda],
+            unilateral,
+            events: Vec::new(),
             q_acc: q.clone(),
             qd_acc: qd.clone(),
             qdd_acc: vec![0.0; n_q],
@@ -697,17 +694,121 @@ impl System {
             reaction_offsets,
             t_acc: 0.0,
             last_t: f64::NAN,
-            last_x: vec![0.0; nx],
+            last_x: Vec::new(),
             last_valid: false,
-            dx_scratch: vec![0.0; nx],
+            dx_scratch: Vec::new(),
             stats: EngineStats::default(),
             counting: true,
             last_error: None,
-            x0: vec![0.0; nx],
+            x0: Vec::new(),
             state_offsets,
             z: vec![0.0; nz],
             relax_states: false,
-        })
+        };
+        sys.layout()?;
+        Ok(sys)
+    }
+
+    /// (Re)builds the equation layout from the constraints' active rows and
+    /// dependent coordinates: each cluster's equations, dependent and
+    /// independent coordinates and work buffers, and the state layout. At
+    /// build time and after a unilateral switch only (allocates).
+    fn layout(&mut self) -> Result<(), EngineError> {
+        let n_q = self.n_q;
+        let mut is_dep = vec![false; n_q];
+        for (ci, c) in self.constraints.iter().enumerate() {
+            let name = c.name();
+            let cb = c.bodies();
+            let slot = &mut self.slots[ci];
+            slot.rows.clear();
+            slot.rows
+                .extend((0..slot.m).filter(|&i| c.is_row_active(i)));
+            let o = self.reaction_offsets[ci];
+            for i in 0..slot.m {
+                self.row_active[o + i] = c.is_row_active(i);
+            }
+            let dep = c.dependent();
+            if dep.len() != slot.rows.len() {
+                return Err(invalid(
+                    format!("constraint '{name}'"),
+                    format!(
+                        "{} dependent coordinates for {} active equations",
+                        dep.len(),
+                        slot.rows.len()
+                    ),
+                ));
+            }
+            let ne = c.num_extras();
+            for k in 0..ne {
+                if !dep.contains(&crate::constraint::LocalCoord::Extra(k)) {
+                    return Err(invalid(
+                        format!("constraint '{name}'"),
+                        format!("extra coordinate {k} has no inertia and must be dependent"),
+                    ));
+                }
+            }
+            for d in dep {
+                let g = match *d {
+                    crate::constraint::LocalCoord::Body { slot, coord } => {
+                        if slot >= cb.len() {
+                            return Err(invalid(
+                                format!("constraint '{name}'"),
+                                format!("dependent body slot {slot}"),
+                            ));
+                        }
+                        6 * cb[slot].0 + coord.index()
+                    }
+                    crate::constraint::LocalCoord::Extra(k) => {
+                        if k >= ne {
+                            return Err(invalid(
+                                format!("constraint '{name}'"),
+                                format!("dependent extra {k}"),
+                            ));
+                        }
+                        self.extra_offset[ci] + k
+                    }
+                };
+                if is_dep[g] {
+                    return Err(invalid(
+                        format!("constraint '{name}'"),
+                        format!("coordinate {g} is already made dependent by another constraint"),
+                    ));
+                }
+                is_dep[g] = true;
+            }
+        }
+        let formulation = self.options.formulation;
+        for cl in &mut self.clusters {
+            let mut m = 0;
+            let mut dep = Vec::new();
+            let mut n_unit = 0;
+            for &ci in &cl.cons {
+                let c = &self.constraints[ci];
+                let s = &mut self.slots[ci];
+                s.eq_offset = m;
+                for d in c.dependent() {
+                    dep.push(s.cluster_local[d.index(c.bodies().len())]);
+                }
+                m += s.rows.len();
+                // Dependent index j is equation j (one dependent per
+                // equation); the unit rows are the trailing ones (sorted at
+                // build time).
+                if c.has_unit_jacobian_row() && s.rows.len() == 1 {
+                    n_unit += 1;
+                }
+            }
+            cl.set_layout(m, m - n_unit, dep, formulation);
+        }
+        self.state_coords = match formulation {
+            Formulation::Partitioned => (0..n_q).filter(|&g| !is_dep[g]).collect(),
+            Formulation::FullIndex1 => (0..n_q).collect(),
+        };
+        let nx = 2 * self.state_coords.len() + self.z.len();
+        self.last_x = vec![0.0; nx];
+        self.dx_scratch = vec![0.0; nx];
+        self.x0.resize(nx, 0.0);
+        self.last_valid = false;
+        Ok(())
     }
 
     // ----- accessors -----
@@ -913,6 +1014,7 @@ impl System {
             track: &self.track,
             reactions: &self.lambda_accepted,
             reaction_offsets: &self.reaction_offsets,
+            row_active: &self.row_active,
             extra_offsets: &self.extra_bounds,
             states: &[],
         }
@@ -1094,9 +1196,9 @@ impl System {
             };
             self.constraints[ci].residual_in_place(&ctx, &mut s.c);
             let cl = &mut self.clusters[k];
-            for i in 0..s.m {
+            for (a, &i) in s.rows.iter().enumerate() {
                 let v = s.c[i];
-                cl.c[s.eq_offset + i] = v;
+                cl.c[s.eq_offset + a] = v;
                 // NaN-propagating max.
                 if v.is_nan() || v.abs() > worst.0 {
                     worst = (v.abs(), ci);
@@ -1132,15 +1234,16 @@ impl System {
             }
             let cl = &mut self.clusters[k];
             let m = cl.m;
+            let ma = s.rows.len();
             for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + s.m];
-                for (d, v) in dst.iter_mut().zip(src) {
-                    *d += v;
+                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                    *d += src[i];
                 }
             }
             if with_ct {
-                for i in 0..s.m {
-                    cl.rhs[s.eq_offset + i] = s.ct[i];
+                for (a, &i) in s.rows.iter().enumerate() {
+                    cl.rhs[s.eq_offset + a] = s.ct[i];
                 }
             }
         }
@@ -1248,7 +1351,9 @@ impl System {
             };
             self.constraints[ci].gamma_in_place(&ctx, &mut s.scratch, &mut s.gamma);
             let cl = &mut self.clusters[k];
-            cl.gamma[s.eq_offset..s.eq_offset + s.m].copy_from_slice(&s.gamma);
+            for (a, &i) in s.rows.iter().enumerate() {
+                cl.gamma[s.eq_offset + a] = s.gamma[i];
+            }
         }
     }
 
@@ -1423,7 +1528,16 @@ impl System {
             for &ci in &cl.cons {
                 let s = &self.slots[ci];
                 let o = self.reaction_offsets[ci];
-                self.lambda[o..o + s.m].copy_from_slice(&cl.rhs[s.eq_offset..s.eq_offset + s.m]);
+                if s.rows.len() == s.m {
+                    self.lambda[o..o + s.m]
+                        .copy_from_slice(&cl.rhs[s.eq_offset..s.eq_offset + s.m]);
+                } else {
+                    // Released rows have no reaction.
+                    self.lambda[o..o + s.m].fill(0.0);
+                    for (a, &i) in s.rows.iter().enumerate() {
+                        self.lambda[o + i] = cl.rhs[s.eq_offset + a];
+                    }
+                }
             }
         }
         Ok(())
@@ -1473,8 +1587,10 @@ impl System {
         for &ci in &cl.cons {
             let s = &self.slots[ci];
             let o = self.reaction_offsets[ci];
-            self.lambda[o..o + s.m]
-                .copy_from_slice(&cl.auxa[n + s.eq_offset..n + s.eq_offset + s.m]);
+            self.lambda[o..o + s.m].fill(0.0);
+            for (a, &i) in s.rows.iter().enumerate() {
+                self.lambda[o + i] = cl.auxa[n + s.eq_offset + a];
+            }
         }
         Ok(())
     }
@@ -1495,10 +1611,11 @@ impl System {
             self.constraints[ci].jacobian_in_place(&ctx, &mut s.jac);
             let cl = &mut self.clusters[k];
             let m = cl.m;
+            let ma = s.rows.len();
             for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + s.m];
-                for (d, v) in dst.iter_mut().zip(src) {
-                    *d += v;
+                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                    *d += src[i];
                 }
             }
         }
@@ -1560,6 +1677,7 @@ impl System {
                 track: &self.track,
                 reactions: &self.lambda_accepted,
                 reaction_offsets: &self.reaction_offsets,
+                row_active: &self.row_active,
                 extra_offsets: &self.extra_bounds,
                 states: &[],
             };
@@ -1616,6 +1734,7 @@ impl System {
             track: &self.track,
             reactions: &self.lambda_accepted,
             reaction_offsets: &self.reaction_offsets,
+            row_active: &self.row_active,
             extra_offsets: &self.extra_bounds,
             states: &[],
         };

@@ -614,12 +614,18 @@ impl VehicleBuilder {
             let element = format!("{}.contact", w.name);
             let contact_handle: ForceHandle = match (ws, model_of(p)) {
                 (Some(ws), Some(ContactModel::Kec(k))) => {
-                    let c = b.add_constraint(KecConstraint::new(
-                        format!("{}.kec", w.name),
-                        *h,
-                        ws.clone(),
-                        w.y,
-                    ));
+                    let lift = k.lift();
+                    lift.validate().map_err(|e| {
+                        VehicleError::invalid(
+                            format!("wheelset \"{}\": KEC lift settings", w.name),
+                            e.to_string(),
+                            "lift_off_force >= 0 N, landing_restitution in 0..1",
+                        )
+                    })?;
+                    let c = b.add_constraint(
+                        KecConstraint::new(format!("{}.kec", w.name), *h, ws.clone(), w.y)
+                            .with_lift(lift),
+                    );
                     b.add_force(KecCreepForce::new(
                         element.clone(),
                         *h,

@@ -33,9 +33,13 @@ pub struct KecSettings {
     pub table_half_range: f64,
     /// Sampling step of that table, m (default 0.02 mm).
     pub table_step: f64,
-    /// Tension of a wheel's Eq. 11 normal force above which the run stops as
-    /// a lift-off, N (default 500 N).
+    /// Tension of a wheel's vertical reaction (the KEC constraint's own
+    /// multipliers) at which the wheel lifts off: its constraint rows are
+    /// released until it lands, N (default 500 N).
     pub lift_off_force: f64,
+    /// Coefficient of restitution of a lifted wheel's landing, 0..1
+    /// (default 0: plastic, paper Sect. 2).
+    pub landing_restitution: f64,
     /// How a two-point zone's normal force is shared between tread and
     /// flange (default: the paper's Eq. 11/12).
     pub split: TwoPointSplit,
@@ -49,6 +53,7 @@ impl Default for KecSettings {
             table_half_range: 9e-3,
             table_step: 0.02e-3,
             lift_off_force: contact_kec::element::LIFT_OFF_FORCE,
+            landing_restitution: 0.0,
             split: TwoPointSplit::Paper,
         }
     }
@@ -61,6 +66,15 @@ impl KecSettings {
         s.profile.regularization.forbidden_length = forbidden_length;
         s.profile.regularization.approach_length = approach_length;
         s
+    }
+
+    /// The lift-off and landing settings of the KEC constraint.
+    pub fn lift(&self) -> contact_kec::LiftSettings {
+        contact_kec::LiftSettings {
+            release_tension: self.lift_off_force,
+            restitution: self.landing_restitution,
+            ..contact_kec::LiftSettings::default()
+        }
     }
 }
 
@@ -194,8 +208,7 @@ impl CreepLaw {
         })
     }
 
-    /// The KEC element's creep settings with the KEC's own lift-off force
-    /// and two-point split.
+    /// The KEC element's creep settings with the KEC's own two-point split.
     pub fn kec_settings(
         &self,
         kec: &KecSettings,
@@ -206,7 +219,6 @@ impl CreepLaw {
             polach: self.polach_creep()?,
             min_relative_lateral_curvature: self.min_relative_lateral_curvature,
             min_speed: self.min_speed,
-            lift_off_force: kec.lift_off_force,
             split: kec.split,
         })
     }

@@ -151,6 +151,7 @@ pub fn contact_model(c: &ContactSpec) -> Result<ContactModel, VehicleError> {
             k.profile.rounding_length = c.kec_kink_rounding_mm * 1e-3;
             k.profile.jump_threshold = c.kec_jump_threshold_mm * 1e-3;
             k.lift_off_force = c.kec_lift_off_kn * 1e3;
+            k.landing_restitution = c.kec_landing_restitution;
             k.split = c.kec_split;
             ContactModel::Kec(k)
         }

@@ -159,9 +159,13 @@ pub struct ContactSpec {
     /// KEC: jump recognition threshold on the real wheel contact coordinate
     /// between neighbouring table samples, mm.
     pub kec_jump_threshold_mm: f64,
-    /// KEC: tension of a wheel's Eq. 11 normal force above which the run
-    /// stops as a lift-off, kN.
+    /// KEC: tension of a wheel's vertical reaction (the constraint's
+    /// multipliers) at which the wheel lifts off (its constraint rows are
+    /// released until it lands), kN.
     pub kec_lift_off_kn: f64,
+    /// KEC: coefficient of restitution of a lifted wheel's landing (0 =
+    /// plastic).
+    pub kec_landing_restitution: f64,
     /// KEC: how a two-point zone's normal force is shared between tread and
     /// flange (`paper` = Eq. 11/12, `reaction`).
     pub kec_split: contact_kec::TwoPointSplit,
@@ -657,6 +661,7 @@ pub fn default_contact() -> ContactSpec {
         kec_clip_at_centre: true,
         kec_jump_threshold_mm: 0.5,
         kec_lift_off_kn: 0.5,
+        kec_landing_restitution: 0.0,
         kec_split: contact_kec::TwoPointSplit::Paper,
         hertz_min_b_per_m: 1.0,
         min_speed_m_s: 0.1,
@@ -725,6 +730,7 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
         kec_clip_at_centre: t.as_ref().is_none_or(|t| t.bool_or("clip_at_centre", true)),
         kec_jump_threshold_mm: f("jump_threshold_mm", 0.5, Range::Within(0.01, 10.0)),
         kec_lift_off_kn: f("lift_off_kn", 0.5, Range::NonNegative),
+        kec_landing_restitution: f("landing_restitution", 0.0, Range::Within(0.0, 1.0)),
         kec_split: match t
             .as_ref()
             .map_or("paper".to_string(), |t| {
@@ -1155,7 +1161,10 @@ speed_m_s = 10.0
             s.contact.kec_clip_at_centre,
             lib.regularization.clip_at_centre
         );
-        assert_eq!(s.contact.kec_lift_off_kn * 1e3, creep.lift_off_force);
+        let kec = crate::KecSettings::default();
+        assert_eq!(s.contact.kec_lift_off_kn * 1e3, kec.lift_off_force);
+        assert_eq!(s.contact.kec_landing_restitution, kec.landing_restitution);
+        assert_eq!(kec.lift(), contact_kec::LiftSettings::default());
         assert_eq!(
             s.contact.hertz_min_b_per_m,
             creep.min_relative_lateral_curvature
