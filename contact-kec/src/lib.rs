@@ -21,6 +21,8 @@
 //!    lateral error, and a split that reproduces the whole reaction
 //!    ([`TwoPointSplit::Reaction`]).
 //! 6. **Output** ([`output`]): the profiles and correspondences as CSV.
+//!    Wheel lift-off and landing ([`lift`]): the constraint's vertical rows
+//!    are unilateral ([`LiftSettings`]); [`wheel_lifts`] lists the flights.
 //! 7. **Engine elements** ([`element`]): [`KecConstraint`] (Eq. 9 as an
 //!    `engine::Constraint`, dependent z, roll, s^lk, s^rk) and
 //!    [`KecCreepForce`] (Polach forces at the real points with normal forces
@@ -61,6 +63,7 @@ pub mod element;
 pub mod error;
 pub mod forces;
 mod hermite;
+pub mod lift;
 pub mod output;
 pub mod planar;
 pub mod profile;
@@ -80,6 +83,7 @@ pub use forces::{
     KecNormalForces, TwoPointSplit, WheelNormalForces, WheelsetReaction,
     normal_forces_from_reactions, split_two_point,
 };
+pub use lift::{WheelLift, wheel_lifts};
 pub use output::{write_profiles_csv, write_profiles_csv_file};
 pub use profile::{
     ContactJump, EquivalentProfile, EquivalentProfileOptions, ProfileKink, ProfilePoint,

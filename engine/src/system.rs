@@ -725,7 +725,14 @@ impl System {
                 .extend((0..slot.m).filter(|&i| c.is_row_active(i)));
             let o = self.reaction_offsets[ci];
             for i in 0..slot.m {
-                self.row_active[o + i] = c.is_row_active(i);
+                let on = c.is_row_active(i);
+                self.row_active[o + i] = on;
+                if !on {
+                    // A released row has no reaction (also where its cluster
+                    // has no active row left and is solved as free bodies).
+                    self.lambda[o + i] = 0.0;
+                    self.lambda_accepted[o + i] = 0.0;
+                }
             }
             let dep = c.dependent();
             if dep.len() != slot.rows.len() {
