@@ -21,9 +21,9 @@ fn derailment_keeps_partial_outputs() {
     assert!(!res.status.success());
     let stderr = String::from_utf8_lossy(&res.stderr);
     assert!(
-        stderr.contains("wheel lift-off")
+        stderr.contains("derailment")
             && stderr.contains("s = ")
-            && stderr.contains("wheelset.contact"),
+            && stderr.contains("wheelset.derailment"),
         "{stderr}"
     );
     let summary: serde_json::Value =

@@ -612,6 +612,7 @@ impl VehicleBuilder {
         for ((p, h), ws) in self.parts.iter().zip(&handles).zip(&kec) {
             let Part::Wheelset(w) = p else { continue };
             let element = format!("{}.contact", w.name);
+            let mut kec_constraint = None;
             let contact_handle: ForceHandle = match (ws, model_of(p)) {
                 (Some(ws), Some(ContactModel::Kec(k))) => {
                     let lift = k.lift();
@@ -626,6 +627,7 @@ impl VehicleBuilder {
                         KecConstraint::new(format!("{}.kec", w.name), *h, ws.clone(), w.y)
                             .with_lift(lift),
                     );
+                    kec_constraint = Some(c);
                     b.add_force(KecCreepForce::new(
                         element.clone(),
                         *h,
@@ -675,6 +677,7 @@ impl VehicleBuilder {
                 contact_element: element,
                 contact_handle,
                 kec: ws.clone(),
+                kec_constraint,
             });
         }
         let mut system = b.build()?;

@@ -39,6 +39,9 @@ pub struct WheelsetInfo {
     pub contact_handle: ForceHandle,
     /// The KEC geometry (shared between wheelsets with the same settings).
     pub kec: Option<Arc<KecWheelset>>,
+    /// The KEC constraint (for `contact_kec::wheel_lifts` on the system's
+    /// unilateral events), `None` for elastic contact.
+    pub kec_constraint: Option<engine::ConstraintHandle>,
 }
 
 /// A vehicle ready to run (from [`crate::VehicleBuilder::build`]).
