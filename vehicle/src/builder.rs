@@ -612,14 +612,22 @@ impl VehicleBuilder {
         for ((p, h), ws) in self.parts.iter().zip(&handles).zip(&kec) {
             let Part::Wheelset(w) = p else { continue };
             let element = format!("{}.contact", w.name);
+            let mut kec_constraint = None;
             let contact_handle: ForceHandle = match (ws, model_of(p)) {
                 (Some(ws), Some(ContactModel::Kec(k))) => {
-                    let c = b.add_constraint(KecConstraint::new(
-                        format!("{}.kec", w.name),
-                        *h,
-                        ws.clone(),
-                        w.y,
-                    ));
+                    let lift = k.lift();
+                    lift.validate().map_err(|e| {
+                        VehicleError::invalid(
+                            format!("wheelset \"{}\": KEC lift settings", w.name),
+                            e.to_string(),
+                            "lift_off_force >= 0 N, landing_restitution in 0..1",
+                        )
+                    })?;
+                    let c = b.add_constraint(
+                        KecConstraint::new(format!("{}.kec", w.name), *h, ws.clone(), w.y)
+                            .with_lift(lift),
+                    );
+                    kec_constraint = Some(c);
                     b.add_force(KecCreepForce::new(
                         element.clone(),
                         *h,
@@ -669,6 +677,7 @@ impl VehicleBuilder {
                 contact_element: element,
                 contact_handle,
                 kec: ws.clone(),
+                kec_constraint,
             });
         }
         let mut system = b.build()?;
