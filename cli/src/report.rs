@@ -207,6 +207,17 @@ pub fn summary_json(sm: &RunSummary) -> Value {
         "moment_error_pct": moment_error_pct,
         "track_shifting_kn": sm.track_shifting.iter().map(|(n, y)| (n.clone(), r(y * 1e-3))).collect::<Map<String, Value>>(),
         "nadal_limit": r(sm.nadal_limit),
+        "lifts": sm.lifts.iter().map(|l| json!({
+            "wheel": format!("{}.{}", l.wheelset, l.side),
+            "releases": l.releases,
+            "flights_over_1um": l.flights.len(),
+            "max_height_mm": r(l.flights.iter().map(|f| f.peak_height).fold(f64::NAN, f64::max) * 1e3),
+            "flights": l.flights.iter().take(50).map(|f| json!({
+                "lift_t_s": r(f.lift_time), "lift_s_m": r(f.lift_s), "lift_y_mm": r(f.lift_y * 1e3),
+                "land_t_s": f.land_time.map(r), "land_s_m": r(f.land_s),
+                "peak_height_mm": r(f.peak_height * 1e3), "landing_speed_m_s": r(f.landing_speed),
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
     })
 }
 

@@ -479,6 +479,7 @@ mod tests {
                 moment_error: vec![("wheelset".into(), 0.0003)],
                 track_shifting: vec![("wheelset".into(), 1.1e3)],
                 nadal_limit: 1.34,
+                lifts: Vec::new(),
             }),
             error: None,
         }

@@ -80,4 +80,6 @@ pub use contact::{ContactModel, CreepLaw, ElasticSettings, KecSettings, WheelRai
 pub use error::VehicleError;
 pub use guard::{DerailmentGuard, DerailmentLimits, flank_angle, nadal_limit};
 pub use model::{BodyInfo, RunFailure, RunResult, VehicleModel, WheelsetInfo};
-pub use summary::{BodySummary, FinalState, RunStats, RunSummary, WheelSummary};
+pub use summary::{
+    BodySummary, FinalState, LIFT_HEIGHT_FLOOR, RunStats, RunSummary, WheelLifts, WheelSummary,
+};

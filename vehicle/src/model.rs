@@ -201,6 +201,13 @@ impl VehicleModel {
             settings.summary_window,
             failure.as_ref(),
             nadal_limit,
+        )
+        .with_lifts(
+            result
+                .system
+                .as_ref()
+                .map_or(&[][..], |s| s.unilateral_events()),
+            &wheelsets,
         );
         RunResult {
             series: result.series,

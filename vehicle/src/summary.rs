@@ -107,6 +107,26 @@ pub struct WheelSummary {
     pub tgamma: f64,
 }
 
+/// Flights of one KEC wheel (lift-off to landing, issue 17), with the
+/// near-zero ones (chatter at the release threshold, peak below
+/// [`LIFT_HEIGHT_FLOOR`]) counted apart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelLifts {
+    /// Wheelset name.
+    pub wheelset: String,
+    /// Which wheel.
+    pub side: Side,
+    /// Every release of the wheel's constraint.
+    pub releases: usize,
+    /// The flights whose peak height reached [`LIFT_HEIGHT_FLOOR`] (or that
+    /// had not landed when the run ended), in time order.
+    pub flights: Vec<contact_kec::WheelLift>,
+}
+
+/// Peak height below which a release counts as chatter, not a flight, m
+/// (1 um: a tenth of the wheel's Hertz deflection at its static load).
+pub const LIFT_HEIGHT_FLOOR: f64 = 1e-6;
+
 /// The typed summary of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSummary {
@@ -136,6 +156,8 @@ pub struct RunSummary {
     pub track_shifting: Vec<(String, f64)>,
     /// Nadal's limit of Y/Q.
     pub nadal_limit: f64,
+    /// Per KEC wheel: its lifts and landings.
+    pub lifts: Vec<WheelLifts>,
 }
 
 /// Mean of the finite values of `v` whose times lie in the last `window` s.
@@ -245,7 +267,34 @@ impl RunSummary {
             moment_error,
             track_shifting,
             nadal_limit,
+            lifts: Vec::new(),
         }
+    }
+
+    /// Fills [`Self::lifts`] from the engine's unilateral events.
+    pub fn with_lifts(
+        mut self,
+        events: &[engine::UnilateralEvent],
+        wheelsets: &[WheelsetInfo],
+    ) -> Self {
+        for w in wheelsets {
+            let Some(c) = w.kec_constraint else { continue };
+            let all = contact_kec::wheel_lifts(events, c);
+            for side in Side::BOTH {
+                let of_side: Vec<_> = all.iter().filter(|l| l.side == side).collect();
+                self.lifts.push(WheelLifts {
+                    wheelset: w.name.clone(),
+                    side,
+                    releases: of_side.len(),
+                    flights: of_side
+                        .into_iter()
+                        .filter(|l| l.land_time.is_none() || l.peak_height >= LIFT_HEIGHT_FLOOR)
+                        .cloned()
+                        .collect(),
+                });
+            }
+        }
+        self
     }
 
     /// The final state of the body named `name`.
