@@ -19,12 +19,12 @@ use wheel_rail::clt::ContactLookupTable;
 use wheel_rail::placement::{PlacementParams, Side};
 use wheel_rail::planar::{PlanarContact, WheelRailPair};
 
-const DATA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/model_build_reference.csv"
-);
+/// The stored table, resolved from the crate folder.
+fn data() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/model_build_reference.csv")
+}
 
-/// Range and step of the scenarios' KEC table (cli `KEC_TABLE_*`), m.
+/// Range and step of the scenarios' KEC table (`vehicle::KecSettings::default()`), m.
 const Y_HALF: f64 = 9e-3;
 const DY: f64 = 0.02e-3;
 
@@ -93,7 +93,7 @@ fn clt_rows(t: &ContactLookupTable) -> Vec<(String, Vec<f64>)> {
 }
 
 fn read_reference() -> Vec<(String, Vec<f64>)> {
-    let text = std::fs::read_to_string(DATA).expect("reference data in tests/data");
+    let text = std::fs::read_to_string(data()).expect("reference data in tests/data");
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("kind"))
         .map(|l| {
@@ -144,8 +144,8 @@ fn regenerate_reference() {
         }
         writeln!(out).unwrap();
     }
-    std::fs::create_dir_all(std::path::Path::new(DATA).parent().unwrap()).unwrap();
-    std::fs::write(DATA, out).unwrap();
+    std::fs::create_dir_all(data().parent().unwrap()).unwrap();
+    std::fs::write(data(), out).unwrap();
 }
 
 #[test]
