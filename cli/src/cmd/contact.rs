@@ -372,11 +372,36 @@ fn side_name(s: Side) -> &'static str {
     }
 }
 
+/// A patch's values in the CSV's (and the terminal table's) order and units:
+/// contact point, wheel and rail y (mm), contact angle (rad), rolling radius,
+/// approach (mm), normal force (N), semi-axes (mm), peak pressure (MPa),
+/// creepages (-, -, 1/m), creep forces (N) and spin moment (N m).
+fn patch_values(p: &contact_elastic::PatchSolution) -> [f64; 16] {
+    let (g, h) = (&p.geometry, &p.hertz);
+    [
+        g.point.y * 1e3,
+        g.wheel_y * 1e3,
+        g.rail_y * 1e3,
+        g.angle,
+        g.rolling_radius * 1e3,
+        h.approach * 1e3,
+        p.normal_force,
+        h.a * 1e3,
+        h.b * 1e3,
+        h.max_pressure * 1e-6,
+        p.creepages.longitudinal,
+        p.creepages.lateral,
+        p.creepages.spin,
+        p.tangential.fx,
+        p.tangential.fy,
+        p.tangential.mz,
+    ]
+}
+
 /// Appends one CSV row per patch of `sol`.
 fn write_rows(s: &mut String, y_mm: f64, yaw_mrad: f64, r0: f64, sol: &PoseSolution) {
     for p in &sol.patches {
         let g = &p.geometry;
-        let h = &p.hertz;
         let t = sol.wheel(p.side);
         let _ = write!(
             s,
@@ -384,23 +409,8 @@ fn write_rows(s: &mut String, y_mm: f64, yaw_mrad: f64, r0: f64, sol: &PoseSolut
             side_name(p.side),
             p.index
         );
+        let patch = patch_values(p);
         let vals = [
-            g.point.y * 1e3,
-            g.wheel_y * 1e3,
-            g.rail_y * 1e3,
-            g.angle,
-            g.rolling_radius * 1e3,
-            h.approach * 1e3,
-            p.normal_force,
-            h.a * 1e3,
-            h.b * 1e3,
-            h.max_pressure * 1e-6,
-            p.creepages.longitudinal,
-            p.creepages.lateral,
-            p.creepages.spin,
-            p.tangential.fx,
-            p.tangential.fy,
-            p.tangential.mz,
             (sol.pose.z - r0) * 1e3,
             sol.pose.roll * 1e3,
             sol.pitch_rate,
@@ -419,7 +429,7 @@ fn write_rows(s: &mut String, y_mm: f64, yaw_mrad: f64, r0: f64, sol: &PoseSolut
             t.moment.y,
             t.moment.z,
         ];
-        for v in vals {
+        for v in patch.iter().chain(&vals) {
             let _ = write!(s, ",{v:.9e}");
         }
         s.push('\n');
@@ -482,29 +492,28 @@ fn write_table(s: &mut String, y_mm: f64, yaw_mrad: f64, r0: f64, sol: &PoseSolu
         "N m"
     );
     for p in &sol.patches {
-        let g = &p.geometry;
-        let h = &p.hertz;
+        let v = patch_values(p);
         let _ = writeln!(
             s,
             "  {:<5} {:>2} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.2} {:>8.4} {:>9.1} {:>6.2} {:>6.2} {:>7.0} {:>9.2e} {:>9.2e} {:>8.4} {:>9.1} {:>9.1} {:>8.3}",
             side_name(p.side),
             p.index,
-            g.point.y * 1e3,
-            g.wheel_y * 1e3,
-            g.rail_y * 1e3,
-            g.angle,
-            g.rolling_radius * 1e3,
-            h.approach * 1e3,
-            p.normal_force,
-            h.a * 1e3,
-            h.b * 1e3,
-            h.max_pressure * 1e-6,
-            p.creepages.longitudinal,
-            p.creepages.lateral,
-            p.creepages.spin,
-            p.tangential.fx,
-            p.tangential.fy,
-            p.tangential.mz
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            v[4],
+            v[5],
+            v[6],
+            v[7],
+            v[8],
+            v[9],
+            v[10],
+            v[11],
+            v[12],
+            v[13],
+            v[14],
+            v[15]
         );
     }
     for side in Side::BOTH {
