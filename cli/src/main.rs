@@ -39,6 +39,11 @@ enum Command {
     /// sweep (Manchester benchmark style): per patch position, angle, normal
     /// force, Hertz ellipse, creepages and Polach forces (docs/contact.md).
     Contact(cmd::contact::ContactArgs),
+    /// Nonlinear critical speed on tangent track: runs a scenario at a range
+    /// of speeds from its initial lateral perturbation, classifies each as
+    /// decaying or sustained, refines by bisection; CSV, JSON and a plot of
+    /// limit-cycle amplitude against speed.
+    CriticalSpeed(cmd::critical_speed::CriticalSpeedArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -49,6 +54,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check(args) => cmd::run::check(&args),
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Contact(args) => cmd::contact::run(&args),
+        Command::CriticalSpeed(args) => cmd::critical_speed::run(&args),
     }
 }
 

@@ -26,6 +26,43 @@ fn ensure_font() {
     });
 }
 
+/// Ten distinct colours (the Tableau 10 set; the first six in the order the
+/// plots used before): blue, red, green, orange, purple, cyan, brown, pink,
+/// grey, olive.
+pub const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+];
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineStyle {
+    /// A solid line.
+    Solid,
+    /// A dashed line.
+    Dashed,
+    /// A dotted line.
+    Dotted,
+    /// Markers only, no line.
+    Points,
+}
+
+/// Colour and line style of the `i`-th of many lines: the ten colours of
+/// [`PALETTE`] first solid, then dashed, then dotted, so 30 lines are
+/// distinct.
+pub fn nth_style(i: usize) -> (RGBColor, LineStyle) {
+    const STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Dotted];
+    (PALETTE[i % PALETTE.len()], STYLES[(i / PALETTE.len()) % 3])
+}
+
 /// One named line.
 #[derive(Clone, Debug)]
 pub struct Series {
@@ -35,16 +72,31 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Line colour.
     pub color: RGBColor,
+    /// Line style.
+    pub style: LineStyle,
 }
 
 impl Series {
-    /// A series from label, points and colour.
+    /// A solid series from label, points and colour.
     pub fn new(label: &str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
         Self {
             label: label.to_string(),
             points,
             color,
+            style: LineStyle::Solid,
         }
+    }
+
+    /// The `i`-th of many lines, colour and style from [`nth_style`].
+    pub fn nth(label: &str, points: Vec<(f64, f64)>, i: usize) -> Self {
+        let (color, style) = nth_style(i);
+        Self::new(label, points, color).with_style(style)
+    }
+
+    /// The same series drawn with `style`.
+    pub fn with_style(mut self, style: LineStyle) -> Self {
+        self.style = style;
+        self
     }
 }
 
@@ -134,19 +186,44 @@ fn draw_one(
         .map_err(|e| anyhow!("{e}"))?;
     for s in &panel.series {
         let style = ShapeStyle::from(&s.color).stroke_width(2);
+        let c = s.color;
         let mut first = true;
         for seg in s.points.split(|p| !p.1.is_finite()) {
             if seg.is_empty() {
                 continue;
             }
-            let drawn = chart
-                .draw_series(LineSeries::new(seg.iter().copied(), style))
-                .map_err(|e| anyhow!("{e}"))?;
+            let pts = seg.iter().copied();
+            let drawn = match s.style {
+                LineStyle::Solid => chart.draw_series(LineSeries::new(pts, style)),
+                LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(pts, 10, 6, style)),
+                LineStyle::Dotted => chart.draw_series(DashedLineSeries::new(pts, 2, 5, style)),
+                LineStyle::Points => chart.draw_series(
+                    seg.iter()
+                        .map(|p| Circle::new(*p, 4, ShapeStyle::from(&c).filled())),
+                ),
+            }
+            .map_err(|e| anyhow!("{e}"))?;
             if first {
-                let c = s.color;
-                drawn.label(s.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                let label = s.label.as_str();
+                match s.style {
+                    LineStyle::Solid => drawn.label(label).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    }),
+                    LineStyle::Dashed => drawn.label(label).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (8, 0)], c.stroke_width(2))
+                            + PathElement::new(vec![(13, 0), (21, 0)], c.stroke_width(2))
+                    }),
+                    LineStyle::Dotted => drawn.label(label).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (2, 0)], c.stroke_width(2))
+                            + PathElement::new(vec![(8, 0), (10, 0)], c.stroke_width(2))
+                            + PathElement::new(vec![(16, 0), (18, 0)], c.stroke_width(2))
+                    }),
+                    LineStyle::Points => drawn
+                        .label(label)
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled())),
+                };
                 first = false;
             }
         }

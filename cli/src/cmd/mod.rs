@@ -3,6 +3,7 @@
 pub mod clt;
 pub mod common;
 pub mod contact;
+pub mod critical_speed;
 pub mod kec_profile;
 pub mod run;
 pub mod validate;
