@@ -286,6 +286,9 @@ pub struct Search {
     pub wheelsets: Vec<String>,
     /// Classification thresholds.
     pub criteria: Criteria,
+    /// Output interval of the runs, s (set on the read scenario: a file
+    /// without an `[output]` table has nothing to override).
+    pub output_interval: f64,
 }
 
 impl Search {
@@ -293,7 +296,8 @@ impl Search {
     pub fn run(&self, speed: f64, round: usize) -> Result<SpeedRun> {
         let mut o = self.base.clone();
         o.push(Override::new("motion.speed_m_s", format!("{speed:?}")));
-        let s = load_with(&self.path, &o)?;
+        let mut s = load_with(&self.path, &o)?;
+        s.output.interval_s = self.output_interval;
         let model = vehicle::scenario::vehicle_with(&s, self.wheel_rail.clone())?
             .build()
             .with_context(|| format!("building the vehicle at {speed} m/s"))?;
@@ -469,10 +473,6 @@ fn check_args(a: &CriticalSpeedArgs) -> Result<()> {
 pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
     check_args(args)?;
     let mut base = overrides(args.contact.as_deref(), args.end_time, &args.set)?;
-    base.push(Override::new(
-        "output.interval_s",
-        format!("{:?}", args.output_interval),
-    ));
     let s0 = load_with(&args.scenario, &base)?;
     let wheelsets: Vec<String> = s0
         .bodies
@@ -522,6 +522,7 @@ pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
             min_amplitude: args.min_amplitude_mm * 1e-3,
             decay_rate: args.decay_rate,
         },
+        output_interval: args.output_interval,
     };
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism()
