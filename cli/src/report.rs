@@ -10,7 +10,7 @@ use plotters::style::RGBColor;
 use serde_json::{Map, Value, json};
 use vehicle::{FinalState, RunSummary};
 
-use crate::plot::{Panel, Series, draw_panels};
+use crate::plot::{PALETTE, Panel, Series, draw_panels, nth_style};
 
 /// How a SI quantity is written: (scale, unit name).
 fn engineering_unit(unit: &str) -> (f64, &'static str) {
@@ -210,15 +210,6 @@ pub fn summary_json(sm: &RunSummary) -> Value {
     })
 }
 
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(23, 190, 207),
-];
-
 fn series_of(cols: &[Column], header: &str, label: &str, color: RGBColor) -> Option<Series> {
     let t = &find(cols, "t_s")?.values;
     let c = find(cols, header)?;
@@ -231,11 +222,29 @@ fn series_of(cols: &[Column], header: &str, label: &str, color: RGBColor) -> Opt
     (!pts.is_empty()).then(|| Series::new(label, pts, color))
 }
 
+/// The `i`-th of many lines of a panel: distinct colour and line style
+/// ([`nth_style`]), so any number of bodies or wheels stay apart.
+fn nth_series_of(cols: &[Column], header: &str, label: &str, i: usize) -> Option<Series> {
+    let (color, style) = nth_style(i);
+    series_of(cols, header, label, color).map(|s| s.with_style(style))
+}
+
+/// Above this many bodies, a vehicle with wheelsets and other bodies gets
+/// its kinematics in two columns (wheelsets | other bodies), so each panel
+/// keeps a few lines on a scale of its own.
+const SPLIT_KINEMATICS_ABOVE: usize = 4;
+
 /// Draws the standard plots of a run into `dir`: `kinematics.png`
 /// (lateral displacement, vertical displacement, yaw, roll of every body;
-/// paper Figs. 15, 16, 20, 21) and, per wheelset, `contact_BODY.png`
-/// (contact positions, normal forces, creep forces, moment error; paper
-/// Figs. 17-19). Returns the files written.
+/// paper Figs. 15, 16, 20, 21; with more than [`SPLIT_KINEMATICS_ABOVE`]
+/// bodies in two columns, wheelsets and other bodies), `wheel_forces.png`
+/// (every wheelset's track-shifting force, every wheel's total wheel-rail
+/// forces Y and Q, from the contact elements' `ELEMENT.left.y`, `.q`,
+/// `ELEMENT.track_shifting`) and, per wheelset, `contact_BODY.png` (contact
+/// positions, normal forces, creep forces, Y and track-shifting force, Q,
+/// Y/Q, wear number, moment error; paper Figs. 17-19). Lines of many bodies
+/// or wheels differ in colour and, past ten, in line style. Returns the
+/// files written.
 pub fn plots(
     dir: &Path,
     cols: &[Column],
@@ -245,25 +254,101 @@ pub fn plots(
     nadal_limit: f64,
 ) -> Result<Vec<String>> {
     let mut files = Vec::new();
-    let body_panel = |q: &str, unit: &str, what: &str| Panel {
+    let body_panel = |group: &[&String], q: &str, unit: &str, what: &str| Panel {
         title: format!("{what} ({title})"),
         x_label: "time [s]".into(),
         y_label: format!("{q} [{unit}]"),
-        series: bodies
+        series: group
             .iter()
             .enumerate()
-            .filter_map(|(i, b)| series_of(cols, &format!("{b}.{q}_{unit}"), b, PALETTE[i % 6]))
+            .filter_map(|(i, b)| nth_series_of(cols, &format!("{b}.{q}_{unit}"), b, i))
             .collect(),
     };
-    let panels = vec![
-        body_panel("y", "mm", "Lateral displacement"),
-        body_panel("z", "mm", "Vertical displacement from nominal"),
-        body_panel("yaw", "mrad", "Yaw angle"),
-        body_panel("roll", "mrad", "Roll angle"),
+    let is_wheelset = |b: &String| wheelsets.iter().any(|(w, _)| w == b);
+    let (ws_bodies, other_bodies): (Vec<&String>, Vec<&String>) =
+        bodies.iter().partition(|b| is_wheelset(b));
+    let split =
+        bodies.len() > SPLIT_KINEMATICS_ABOVE && !ws_bodies.is_empty() && !other_bodies.is_empty();
+    let quantities = [
+        ("y", "mm", "Lateral displacement"),
+        ("z", "mm", "Vertical displacement from nominal"),
+        ("yaw", "mrad", "Yaw angle"),
+        ("roll", "mrad", "Roll angle"),
     ];
+    let all: Vec<&String> = bodies.iter().collect();
+    let (panels, grid_cols, size) = if split {
+        let mut p = Vec::new();
+        for (q, unit, what) in quantities {
+            p.push(body_panel(
+                &ws_bodies,
+                q,
+                unit,
+                &format!("{what}, wheelsets"),
+            ));
+            p.push(body_panel(
+                &other_bodies,
+                q,
+                unit,
+                &format!("{what}, bodies"),
+            ));
+        }
+        (p, 2, (1400, 1600))
+    } else {
+        let p = quantities
+            .iter()
+            .map(|(q, unit, what)| body_panel(&all, q, unit, what))
+            .collect();
+        (p, 2, (1400, 900))
+    };
     let path = dir.join("kinematics.png");
-    draw_panels(&path, &panels, 2, (1400, 900))?;
+    draw_panels(&path, &panels, grid_cols, size)?;
     files.push("kinematics.png".to_string());
+    // Every wheel's total wheel-rail force (Y lateral, Q vertical, track
+    // frame) and every wheelset's track-shifting force on one page.
+    let mut y_wheels = Vec::new();
+    let mut q_wheels = Vec::new();
+    let mut shifting = Vec::new();
+    for (k, (body, el)) in wheelsets.iter().enumerate() {
+        for (j, side) in ["left", "right"].iter().enumerate() {
+            let label = format!("{body} {side}");
+            if let Some(s) = nth_series_of(cols, &format!("{el}.{side}.y_kN"), &label, 2 * k + j) {
+                y_wheels.push(s);
+            }
+            if let Some(s) = nth_series_of(cols, &format!("{el}.{side}.q_kN"), &label, 2 * k + j) {
+                q_wheels.push(s);
+            }
+        }
+        if let Some(s) = nth_series_of(cols, &format!("{el}.track_shifting_kN"), body, k) {
+            shifting.push(s);
+        }
+    }
+    let force_panels: Vec<Panel> = [
+        (
+            "Track-shifting force (sum of Y of a wheelset)",
+            "track-shifting force [kN]",
+            shifting,
+        ),
+        (
+            "Lateral wheel-rail force Y per wheel, track frame (+ left)",
+            "Y [kN]",
+            y_wheels,
+        ),
+        ("Vertical wheel-rail force Q per wheel", "Q [kN]", q_wheels),
+    ]
+    .into_iter()
+    .filter(|(_, _, s)| !s.is_empty())
+    .map(|(what, y_label, series)| Panel {
+        title: format!("{what} ({title})"),
+        x_label: "time [s]".into(),
+        y_label: y_label.into(),
+        series,
+    })
+    .collect();
+    if !force_panels.is_empty() {
+        let h = 450 * force_panels.len() as u32;
+        draw_panels(&dir.join("wheel_forces.png"), &force_panels, 1, (1400, h))?;
+        files.push("wheel_forces.png".to_string());
+    }
     for (body, el) in wheelsets {
         let side_series = |q: &str, unit: &str| -> Vec<Series> {
             let mut v = Vec::new();
@@ -346,6 +431,48 @@ pub fn plots(
                 series: creep,
             },
         ];
+        let mut lateral = Vec::new();
+        for (j, side) in ["left", "right"].iter().enumerate() {
+            if let Some(s) = series_of(
+                cols,
+                &format!("{el}.{side}.y_kN"),
+                &format!("{side} Y"),
+                PALETTE[j],
+            ) {
+                lateral.push(s);
+            }
+        }
+        if let Some(s) = series_of(
+            cols,
+            &format!("{el}.track_shifting_kN"),
+            "track-shifting (sum of Y)",
+            PALETTE[6],
+        ) {
+            lateral.push(s.with_style(crate::plot::LineStyle::Dashed));
+        }
+        panels.push(Panel {
+            title: format!("Lateral wheel-rail forces Y and track-shifting force ({body})"),
+            x_label: "time [s]".into(),
+            y_label: "force [kN]".into(),
+            series: lateral,
+        });
+        let mut vertical = Vec::new();
+        for (j, side) in ["left", "right"].iter().enumerate() {
+            if let Some(s) = series_of(
+                cols,
+                &format!("{el}.{side}.q_kN"),
+                &format!("{side} Q"),
+                PALETTE[j],
+            ) {
+                vertical.push(s);
+            }
+        }
+        panels.push(Panel {
+            title: format!("Vertical wheel-rail forces Q ({body})"),
+            x_label: "time [s]".into(),
+            y_label: "force [kN]".into(),
+            series: vertical,
+        });
         let mut yq = side_series("y_over_q", "1");
         if let (Some(first), true) = (yq.first(), nadal_limit.is_finite()) {
             let (t0, t1) = (first.points[0].0, first.points[first.points.len() - 1].0);
@@ -388,7 +515,8 @@ pub fn plots(
             continue;
         }
         let name = format!("contact_{body}.png");
-        draw_panels(&dir.join(&name), &panels, 2, (1400, 1350))?;
+        let rows = panels.len().div_ceil(2) as u32;
+        draw_panels(&dir.join(&name), &panels, 2, (1400, 450 * rows))?;
         files.push(name);
     }
     Ok(files)
