@@ -245,8 +245,9 @@ pub struct SpeedRun {
     pub round: usize,
     /// Classification.
     pub class: Class,
-    /// Measures of the wheelset with the largest last-window amplitude
-    /// (`None` if the run stopped before two windows).
+    /// Measures of the wheelset with the largest last-window amplitude (for
+    /// a run that stopped before two windows: the amplitude of its whole
+    /// history, the rest NaN).
     pub oscillation: Option<Oscillation>,
     /// That wheelset.
     pub body: String,
@@ -309,7 +310,19 @@ impl Search {
                 .series
                 .coordinate(&format!("{w}.y"))
                 .ok_or_else(|| anyhow!("no coordinate {w}.y in the run"))?;
-            if let Some(osc) = oscillation(t, &y, self.criteria.window)
+            // A run that stopped early may be shorter than two windows: its
+            // amplitude is then that of the whole history.
+            let osc = oscillation(t, &y, self.criteria.window).or_else(|| {
+                res.failure.as_ref()?;
+                let (t0, t1) = (*t.first()?, *t.last()?);
+                Some(Oscillation {
+                    amplitude: window_amplitude(t, &y, t0, t1)?,
+                    amplitude_prev: f64::NAN,
+                    growth_rate: f64::NAN,
+                    frequency: f64::NAN,
+                })
+            });
+            if let Some(osc) = osc
                 && best
                     .as_ref()
                     .is_none_or(|(_, b)| osc.amplitude > b.amplitude)
@@ -354,6 +367,9 @@ pub fn first_unstable(runs: &[&SpeedRun]) -> Option<(Option<f64>, f64)> {
     Some((i.checked_sub(1).map(|j| runs[j].speed), runs[i].speed))
 }
 
+/// Runs a set of speeds for search round `round`.
+pub type RunAll<'a> = dyn Fn(&[f64], usize) -> Result<Vec<SpeedRun>> + 'a;
+
 /// The search: the grid, then refinement rounds of `jobs` speeds inside the
 /// bracket until it is narrower than `tol`. `run_all` runs a set of speeds
 /// (in parallel) for a round.
@@ -361,7 +377,7 @@ pub fn search(
     grid_speeds: &[f64],
     tol: f64,
     jobs: usize,
-    run_all: &dyn Fn(&[f64], usize) -> Result<Vec<SpeedRun>>,
+    run_all: &RunAll<'_>,
 ) -> Result<(Outcome, Vec<SpeedRun>)> {
     let mut all = run_all(grid_speeds, 0)?;
     let sorted = |all: &[SpeedRun]| {
@@ -681,7 +697,7 @@ fn plot(path: &Path, runs: &[SpeedRun], outcome: &Outcome, title: &str) -> Resul
         ("decaying", pick(&|c| *c == Class::Decaying), palette[0]),
         ("sustained", pick(&|c| *c == Class::Sustained), palette[1]),
         (
-            "failed (last amplitude before the stop)",
+            "failed (amplitude before the stop)",
             pick(&|c| matches!(c, Class::Failed(_))),
             palette[3],
         ),
