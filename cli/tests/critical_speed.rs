@@ -325,6 +325,7 @@ fn bad_arguments_and_short_track_are_named() {
         (vec!["--window", "7"], "--window"),
         (vec!["--v-max", "300"], "lengthen the tangent"),
         (vec!["--set", "motion.speed_m_s=-3"], "speed_m_s"),
+        (vec!["--set", "body[wheelset].y_mm=0"], "--offset-mm"),
     ] {
         let a = Command::cargo_bin("railkec")
             .unwrap()

@@ -502,6 +502,16 @@ pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
         }
     }
     let s0 = load_with(&args.scenario, &base)?;
+    let perturbed = s0
+        .bodies
+        .iter()
+        .any(|b| b.kind == BodyKind::Wheelset && (b.y_mm != 0.0 || b.yaw_mrad != 0.0));
+    if !perturbed && s0.track.irregularities.is_none() {
+        bail!(
+            "{}: no wheelset starts displaced (y_mm, yaw_mrad all 0) and the track is ideal, so every run stays centred: give --offset-mm or a wheelset's y_mm",
+            args.scenario.display()
+        );
+    }
     let (length, tangent) = track_length(&s0);
     if !tangent {
         eprintln!(
