@@ -14,7 +14,10 @@
 //! * **decaying** if `A_last < --min-amplitude-mm` or `sigma < -decay_rate`;
 //!   **sustained** otherwise (a limit cycle, or a growing oscillation); a
 //!   run that stops early (derailment, a wheel leaving its profile,
-//!   non-convergence) counts as unstable (**failed**).
+//!   non-convergence) counts as unstable (**failed**);
+//! * a sustained oscillation faster than `--max-frequency-hz` (mean-crossing
+//!   frequency) is a **vibration** (e.g. a wheelset bouncing on a stiff
+//!   contact), not hunting, and counts as stable.
 //!
 //! The critical speed lies between the highest decaying speed below the
 //! first unstable one and that unstable speed; the bracket is refined by
@@ -71,6 +74,10 @@ pub struct CriticalSpeedArgs {
     /// (amplitude falling by more than this fraction per second).
     #[arg(long, default_value_t = 0.05)]
     pub decay_rate: f64,
+    /// Frequency above which a sustained oscillation counts as a vibration
+    /// (stable), not hunting, Hz.
+    #[arg(long, default_value_t = 25.0)]
+    pub max_frequency_hz: f64,
     /// Initial lateral offset of every wheelset, mm (default: the file's y_mm).
     #[arg(long, allow_negative_numbers = true)]
     pub offset_mm: Option<f64>,
@@ -103,12 +110,15 @@ pub enum Class {
     Sustained,
     /// The run stopped early (kind: derailment, lift-off, ...): unstable.
     Failed(String),
+    /// A sustained oscillation above the hunting frequency range: stable
+    /// with respect to hunting.
+    Vibration,
 }
 
 impl Class {
     /// Whether the speed counts as above the critical speed.
     pub fn unstable(&self) -> bool {
-        !matches!(self, Class::Decaying)
+        matches!(self, Class::Sustained | Class::Failed(_))
     }
     /// A word for tables.
     pub fn word(&self) -> String {
@@ -116,6 +126,7 @@ impl Class {
             Class::Decaying => "decaying".into(),
             Class::Sustained => "sustained".into(),
             Class::Failed(k) => format!("failed:{k}"),
+            Class::Vibration => "vibration".into(),
         }
     }
 }
@@ -129,6 +140,9 @@ pub struct Criteria {
     pub min_amplitude: f64,
     /// Envelope decay rate above which a run is decaying, 1/s.
     pub decay_rate: f64,
+    /// Frequency above which a sustained oscillation is a vibration, not
+    /// hunting, Hz.
+    pub max_frequency: f64,
 }
 
 /// The oscillation measures of one lateral history.
@@ -231,6 +245,8 @@ pub fn oscillation(t: &[f64], y: &[f64], window: f64) -> Option<Oscillation> {
 pub fn classify(o: &Oscillation, c: &Criteria) -> Class {
     if o.amplitude < c.min_amplitude || o.growth_rate < -c.decay_rate {
         Class::Decaying
+    } else if o.frequency > c.max_frequency {
+        Class::Vibration
     } else {
         Class::Sustained
     }
@@ -465,6 +481,12 @@ fn check_args(a: &CriticalSpeedArgs) -> Result<()> {
             a.min_amplitude_mm
         );
     }
+    if !pos(a.max_frequency_hz) {
+        bail!(
+            "--max-frequency-hz: found {}, expected a frequency in Hz > 0",
+            a.max_frequency_hz
+        );
+    }
     if !(a.decay_rate.is_finite() && a.decay_rate >= 0.0) {
         bail!(
             "--decay-rate: found {}, expected a rate in 1/s >= 0",
@@ -547,6 +569,7 @@ pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
             window: args.window,
             min_amplitude: args.min_amplitude_mm * 1e-3,
             decay_rate: args.decay_rate,
+            max_frequency: args.max_frequency_hz,
         },
         output_interval: args.output_interval,
     };
@@ -603,6 +626,7 @@ pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
             "v_min_m_s": args.v_min, "v_max_m_s": args.v_max, "steps": args.steps,
             "tol_m_s": args.tol, "jobs": jobs, "window_s": args.window,
             "min_amplitude_mm": args.min_amplitude_mm, "decay_rate_1_s": args.decay_rate,
+            "max_frequency_hz": args.max_frequency_hz,
             "offset_mm": args.offset_mm, "end_time_s": s0.end_time_s,
             "output_interval_s": args.output_interval,
         },
@@ -707,6 +731,11 @@ fn plot(path: &Path, runs: &[SpeedRun], outcome: &Outcome, title: &str) -> Resul
         ("decaying", pick(&|c| *c == Class::Decaying), palette[0]),
         ("sustained", pick(&|c| *c == Class::Sustained), palette[1]),
         (
+            "vibration (above --max-frequency-hz)",
+            pick(&|c| *c == Class::Vibration),
+            palette[4],
+        ),
+        (
             "failed (amplitude before the stop)",
             pick(&|c| matches!(c, Class::Failed(_))),
             palette[3],
@@ -761,6 +790,7 @@ mod tests {
         window: 2.0,
         min_amplitude: 0.05e-3,
         decay_rate: 0.05,
+        max_frequency: 25.0,
     };
 
     /// A sine of 3 mm at 5.7 Hz sampled every 5 ms: amplitude to 1e-4
@@ -803,6 +833,17 @@ mod tests {
             );
             assert_eq!(classify(&o, &C), class, "sigma {sigma}: {o:?}");
         }
+        // A sustained 70 Hz oscillation (a wheelset on a stiff contact) is
+        // a vibration, stable for the search.
+        let (t, y) = sampled(
+            |t| 0.1e-3 * (std::f64::consts::TAU * 70.0 * t).sin(),
+            10.0,
+            0.0025,
+        );
+        let o = oscillation(&t, &y, 2.0).unwrap();
+        assert!((o.frequency / 70.0 - 1.0).abs() < 1e-3, "{o:?}");
+        assert_eq!(classify(&o, &C), Class::Vibration);
+        assert!(!Class::Vibration.unstable());
         let (t, y) = sampled(|t| 1e-5 * (6.0 * t).sin(), 10.0, 0.005);
         let o = oscillation(&t, &y, 2.0).unwrap();
         assert_eq!(classify(&o, &C), Class::Decaying);
