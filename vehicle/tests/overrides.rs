@@ -33,6 +33,24 @@ fn overrides_reach_tables_arrays_and_named_entries() {
     assert_eq!(s.end_time_s, 2.0);
 }
 
+/// A table the file leaves out is created by an override of one of its fields.
+#[test]
+fn an_override_creates_a_missing_table() {
+    let text = std::fs::read_to_string(bogie()).unwrap();
+    let cut = text
+        .find("[output]")
+        .expect("the shipped bogie has [output]");
+    let without = &text[..cut];
+    let p = bogie();
+    let s = vehicle::scenario::parse_scenario_with(
+        &p,
+        without,
+        &[Override::new("output.interval_s", "0.002")],
+    )
+    .expect("valid");
+    assert_eq!(s.output.interval_s, 0.002);
+}
+
 #[test]
 fn an_overridden_value_is_validated_like_the_files() {
     let d = read_scenario_with(&bogie(), &[Override::new("motion.speed_m_s", "-3")]).unwrap_err();
@@ -49,7 +67,8 @@ fn an_overridden_value_is_validated_like_the_files() {
 fn bad_paths_and_values_name_the_override() {
     for (path, value, expect) in [
         ("motion.speed", "3", "speed"),
-        ("nosuch.key", "1", "no table `nosuch`"),
+        ("nosuch.key", "1", "unknown"),
+        ("nosuch[0].key", "1", "no list `nosuch`"),
         ("body[7].y_mm", "1", "out of range"),
         ("body[nobody].y_mm", "1", "no `body` entry named"),
         ("body.y_mm", "1", "list of tables"),

@@ -229,11 +229,19 @@ impl Override {
                 table.insert(entry_key, Spanned::new(span, value));
                 return Ok(());
             }
+            // A table the file leaves out (its fields take their defaults)
+            // is created; a list of tables must exist to be indexed.
+            if index.is_none() && !table.keys().any(|kk| kk.get_ref().as_ref() == key) {
+                table.insert(
+                    Spanned::new(0..0, key.to_string().into()),
+                    Spanned::new(0..0, DeValue::Table(DeTable::new())),
+                );
+            }
             let entry = table
                 .iter_mut()
                 .find(|(kk, _)| kk.get_ref().as_ref() == key)
                 .map(|(_, v)| v)
-                .ok_or_else(|| format!("no table `{key}` in the file to override inside"))?;
+                .ok_or_else(|| format!("no list `{key}` in the file to index"))?;
             let next = match (entry.get_mut(), index) {
                 (DeValue::Table(t), None) => t,
                 (DeValue::Array(a), Some(idx)) => {
