@@ -39,6 +39,10 @@ enum Command {
     /// sweep (Manchester benchmark style): per patch position, angle, normal
     /// force, Hertz ellipse, creepages and Polach forces (docs/contact.md).
     Contact(cmd::contact::ContactArgs),
+    /// Run a sweep: a base scenario over a grid or list of overrides, cases
+    /// in parallel (--jobs), sharded across machines (--shard K/N, then
+    /// `sweep merge`), resumable; sweep.csv, sweep.json, plots (docs/sweep.md).
+    Sweep(cmd::sweep::SweepArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -49,6 +53,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check(args) => cmd::run::check(&args),
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Contact(args) => cmd::contact::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
     }
 }
 

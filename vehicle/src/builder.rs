@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 use wheel_rail::track::Track;
 
 use crate::VehicleError;
-use crate::contact::{ContactModel, CreepLaw, WheelRail};
+use crate::contact::{ContactModel, CreepLaw, KecSettings, WheelRail};
 use crate::guard::{DerailmentGuard, DerailmentLimits};
 use crate::model::{BodyInfo, VehicleModel, WheelsetInfo};
 
@@ -503,11 +503,32 @@ impl VehicleBuilder {
             Part::Wheelset(w) => Some(w.contact.unwrap_or(self.contact)),
             Part::Rigid(_) => None,
         };
-        // The KEC geometry of every wheelset that uses the KEC (shared Arcs).
+        // The KEC geometry of every wheelset that uses the KEC: one
+        // `KecWheelset` per setting in this vehicle (its wheelsets share it),
+        // made from the pair's tables, which are built once per setting and
+        // shared between vehicles. Each vehicle has its own evaluation
+        // counters and point cache, so runs of several vehicles on one pair,
+        // one after another or at once (sweeps), count only their own work
+        // and do not contend for one lock.
+        let mut own: Vec<(KecSettings, Arc<KecWheelset>)> = Vec::new();
         let mut kec: Vec<Option<Arc<KecWheelset>>> = Vec::with_capacity(self.parts.len());
         for p in &self.parts {
             kec.push(match model_of(p) {
-                Some(ContactModel::Kec(k)) => Some(wr.kec_geometry(&k)?),
+                Some(ContactModel::Kec(k)) => Some(match own.iter().find(|(s, _)| *s == k) {
+                    Some((_, ws)) => ws.clone(),
+                    None => {
+                        let tables = wr.kec_geometry(&k)?;
+                        let ws = Arc::new(
+                            KecWheelset::new(tables.left().clone(), tables.right().clone())
+                                .map_err(|source| VehicleError::Kec {
+                                    what: "wheelset".into(),
+                                    source,
+                                })?,
+                        );
+                        own.push((k, ws.clone()));
+                        ws
+                    }
+                }),
                 _ => None,
             });
         }

@@ -97,9 +97,18 @@ fn wheelsets_share_one_kec_geometry() {
         m.wheelsets[1].kec.as_ref().unwrap(),
     );
     assert!(Arc::ptr_eq(a, b));
-    // A second vehicle on the same pair reuses it too.
-    let m2 = bogie(wr, ContactModel::kec(), 0.1).build().unwrap();
-    assert!(Arc::ptr_eq(a, m2.wheelsets[0].kec.as_ref().unwrap()));
+    // A second vehicle on the same pair reuses the pair's tables (the same
+    // profiles, not rebuilt) in a wheelset of its own, so that each run
+    // counts only its own contact evaluations.
+    let m2 = bogie(wr.clone(), ContactModel::kec(), 0.1).build().unwrap();
+    let c = m2.wheelsets[0].kec.as_ref().unwrap();
+    assert!(!Arc::ptr_eq(a, c));
+    let tables = wr.kec_geometry(&vehicle::KecSettings::default()).unwrap();
+    assert_eq!(format!("{:?}", c.left()), format!("{:?}", tables.left()));
+    let first = m.run().summary.stats.contact_evals;
+    let second = m2.run().summary.stats.contact_evals;
+    assert!(first > 0);
+    assert_eq!(first, second, "the same run counts the same evaluations");
 }
 
 #[test]

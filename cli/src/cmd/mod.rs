@@ -5,4 +5,5 @@ pub mod common;
 pub mod contact;
 pub mod kec_profile;
 pub mod run;
+pub mod sweep;
 pub mod validate;

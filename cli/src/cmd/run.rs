@@ -1,11 +1,12 @@
 //! `railkec run` and `railkec check`: scenario files to runs and outputs.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use vehicle::RunResult;
 use vehicle::scenario::{Override, Scenario, read_scenario_with};
+use vehicle::{RunResult, WheelRail};
 
 use crate::report;
 
@@ -109,11 +110,30 @@ impl RunOutcome {
 /// Runs a scenario and writes its outputs to `out`; a failed simulation
 /// still writes everything computed up to the failure.
 pub fn run_scenario(s: &Scenario, out: &Path, plots: bool) -> Result<RunOutcome> {
+    let wr = vehicle::scenario::build::wheel_rail(s)?;
+    run_scenario_with(s, wr, out, plots, true)
+}
+
+/// As [`run_scenario`] with the wheel-rail set-up `wr` shared between runs
+/// (`railkec sweep`, `railkec validate`); `progress` shows the per-run
+/// progress bar (off when several runs share the terminal).
+pub fn run_scenario_with(
+    s: &Scenario,
+    wr: Arc<WheelRail>,
+    out: &Path,
+    plots: bool,
+    progress: bool,
+) -> Result<RunOutcome> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let model = vehicle::scenario::vehicle(s)?.build()?;
+    let model = vehicle::scenario::vehicle_with(s, wr)?.build()?;
     let mut bar = Progress::new(s.end_time_s, &format!("{} ({})", s.name, s.contact.preset));
-    let result = model.run_with_progress(&mut |t| bar.update(t));
-    bar.finish();
+    let result = if progress {
+        let r = model.run_with_progress(&mut |t| bar.update(t));
+        bar.finish();
+        r
+    } else {
+        model.run()
+    };
     let nominal = |body: &str| -> Option<f64> {
         result
             .bodies

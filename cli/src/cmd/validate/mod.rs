@@ -26,7 +26,7 @@ use vehicle::scenario::Override;
 use vehicle::{ContactModel, RunSummary};
 use wheel_rail::placement::Side;
 
-use cases::{CaseRun, run_case};
+use cases::{CaseRun, CaseSpec, run_cases};
 use render::{Pick, cell, checks_table, front_wheelset_figure};
 
 /// Options of `railkec validate`.
@@ -47,6 +47,10 @@ pub struct ValidateArgs {
     /// Simulated time of the bogie case, s (the paper's Table 5 times 8 s).
     #[arg(long)]
     pub bogie_time: Option<f64>,
+    /// Runs at once (the cases run through the sweep's runner). Default 1,
+    /// so Table 5's wall times are those of one run alone on the machine.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
 }
 
 /// Forbidden-zone lengths (Table 2's Delta-bar-s, mm) of the sensitivity runs.
@@ -93,12 +97,7 @@ fn figures_of(runs: &[CaseRun], figures: &mut Vec<String>) {
 /// The single wheelset with KEC at other forbidden-zone lengths (the
 /// approach length as in the scenario): where it settles, or when and why it
 /// stops. Writes a table to `md`, returns its rows for report.json.
-fn regularisation_sensitivity(
-    md: &mut String,
-    ws_file: &std::path::Path,
-    args: &ValidateArgs,
-    approach_mm: f64,
-) -> Vec<Value> {
+fn regularisation_sensitivity(md: &mut String, runs: &[CaseRun], approach_mm: f64) -> Vec<Value> {
     let _ = writeln!(
         md,
         "\n### Sensitivity to the regularisation length (KEC)\n\nThe single wheelset with the forbidden-zone \
@@ -107,14 +106,7 @@ fn regularisation_sensitivity(
          | Delta-bar-s (mm) | outcome | y (mm) | yaw (mrad) | right F^t / F^f (kN) |\n| --- | --- | --- | --- | --- |"
     );
     let mut rows = Vec::new();
-    for fb in SENSITIVITY_FORBIDDEN_MM {
-        eprintln!("validate: wheelset_r100 with kec, forbidden zone {fb} mm ...");
-        let tag = format!("kec_forbidden_{fb}mm");
-        let extra = [Override::new(
-            "contact.forbidden_transition_mm",
-            format!("{fb:?}"),
-        )];
-        let r = run_case(ws_file, "kec", args.wheelset_time, &extra, &args.out, &tag);
+    for (fb, r) in SENSITIVITY_FORBIDDEN_MM.into_iter().zip(runs) {
         let failure = r.outcome.as_ref().and_then(|o| o.result.failure.as_ref());
         let outcome = match (&r.outcome, failure) {
             (Some(_), None) => "completed".to_string(),
@@ -216,15 +208,61 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
     }
     md.push('\n');
 
-    // ---- Case 1: single wheelset ----------------------------------------
-    let ws_runs: Vec<CaseRun> = args
-        .contact
-        .iter()
-        .map(|c| {
-            eprintln!("validate: wheelset_r100 with {c} ...");
-            run_case(&ws_file, c, args.wheelset_time, &[], &args.out, c)
+    // ---- The runs: every case at once through the shared runner ---------
+    if args.jobs == 0 {
+        bail!("--jobs: found 0, expected at least 1");
+    }
+    let with_kec = args.contact.iter().any(|c| c == "kec");
+    let mut specs: Vec<CaseSpec<'_>> = Vec::new();
+    for c in &args.contact {
+        specs.push(CaseSpec {
+            label: format!("wheelset_r100 with {c}"),
+            scenario: &ws_file,
+            contact: c.clone(),
+            end: args.wheelset_time,
+            extra: Vec::new(),
+            tag: c.clone(),
+        });
+    }
+    if with_kec {
+        for fb in SENSITIVITY_FORBIDDEN_MM {
+            specs.push(CaseSpec {
+                label: format!("wheelset_r100 with kec, forbidden zone {fb} mm"),
+                scenario: &ws_file,
+                contact: "kec".into(),
+                end: args.wheelset_time,
+                extra: vec![Override::new(
+                    "contact.forbidden_transition_mm",
+                    format!("{fb:?}"),
+                )],
+                tag: format!("kec_forbidden_{fb}mm"),
+            });
+        }
+    }
+    for c in &args.contact {
+        specs.push(CaseSpec {
+            label: format!("bogie_r1000 with {c}"),
+            scenario: &bg_file,
+            contact: c.clone(),
+            end: args.bogie_time,
+            extra: Vec::new(),
+            tag: c.clone(),
+        });
+    }
+    let mut all_runs = run_cases(&specs, &args.out, args.jobs)?.into_iter();
+    let n = args.contact.len();
+    let ws_runs: Vec<CaseRun> = all_runs.by_ref().take(n).collect();
+    let sens_runs: Vec<CaseRun> = all_runs
+        .by_ref()
+        .take(if with_kec {
+            SENSITIVITY_FORBIDDEN_MM.len()
+        } else {
+            0
         })
         .collect();
+    let bg_runs: Vec<CaseRun> = all_runs.collect();
+
+    // ---- Case 1: single wheelset ----------------------------------------
     let _ = writeln!(
         md,
         "## Single wheelset on the R = 100 m curve (paper Sect. 7.2)\n\n\
@@ -279,13 +317,8 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         &mut all_checks,
         checks::wheelset_checks(&ws_cases, &zones),
     );
-    let sensitivity = if args.contact.iter().any(|c| c == "kec") {
-        regularisation_sensitivity(
-            &mut md,
-            &ws_file,
-            args,
-            s.contact.kec_approach_transition_mm,
-        )
+    let sensitivity = if with_kec {
+        regularisation_sensitivity(&mut md, &sens_runs, s.contact.kec_approach_transition_mm)
     } else {
         Vec::new()
     };
@@ -294,14 +327,6 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
 
     // ---- Case 2: bogie ---------------------------------------------------
     let bg = crate::cmd::run::load(&bg_file)?;
-    let bg_runs: Vec<CaseRun> = args
-        .contact
-        .iter()
-        .map(|c| {
-            eprintln!("validate: bogie_r1000 with {c} ...");
-            run_case(&bg_file, c, args.bogie_time, &[], &args.out, c)
-        })
-        .collect();
     let _ = writeln!(
         md,
         "\n## Table 4: bogie on the R = 1000 m curve, stationary positions\n\n\
