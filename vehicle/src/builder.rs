@@ -591,10 +591,12 @@ impl VehicleBuilder {
                 wheelset: matches!(p, Part::Wheelset(_)),
             });
         }
-        b.add_force(Gravity::new(
-            handles.clone(),
-            Vector3::new(0.0, 0.0, -self.gravity),
-        ));
+        // One gravity element per body: an element couples all of its
+        // bodies in the Jacobian's sparsity pattern, and gravity on a body
+        // depends on that body alone (so a long train keeps a banded pattern).
+        for &h in &handles {
+            b.add_force(Gravity::new(vec![h], Vector3::new(0.0, 0.0, -self.gravity)));
+        }
         let n_bodies = handles.len();
         for f in self.forces {
             if let Some(bad) = f.bodies().iter().find(|h| h.0 >= n_bodies) {

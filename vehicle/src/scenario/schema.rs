@@ -35,6 +35,9 @@ pub struct Scenario {
     pub bodies: Vec<BodySpec>,
     /// Suspension elements.
     pub suspensions: Vec<SuspensionSpec>,
+    /// The train the file's vehicle is repeated into, if `[consist]` is
+    /// given (then `bodies` and `suspensions` hold the whole train).
+    pub consist: Option<ConsistSpec>,
     /// Prescribed motion.
     pub motion: MotionSpec,
     /// Integrator and its options.
@@ -208,6 +211,42 @@ pub struct SuspensionSpec {
     pub c_shear_n_s_per_m: f64,
 }
 
+/// A train of `count` copies of the file's vehicle (its bodies and
+/// suspension elements), each `spacing_m` behind the previous one and
+/// coupled to it by a bushing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConsistSpec {
+    /// Number of vehicles (1..=1000).
+    pub count: usize,
+    /// Distance between the reference points of consecutive vehicles, m.
+    pub spacing_m: f64,
+    /// The coupler between consecutive vehicles.
+    pub coupler: CouplerSpec,
+}
+
+/// The coupler between vehicle k and k+1: a bushing from `rear_body` of
+/// vehicle k to `front_body` of vehicle k+1, attached at the midpoint
+/// between the two vehicles' reference points at `height_m`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplerSpec {
+    /// Body (of the file's vehicle) at the rear of each vehicle.
+    pub rear_body: String,
+    /// Body at the front of each vehicle.
+    pub front_body: String,
+    /// Height of the coupling point above the rail tops, m.
+    pub height_m: f64,
+    /// Axial direction in the rear body's frame: `x`, `y` or `z`.
+    pub axis: char,
+    /// Axial stiffness, N/m.
+    pub k_axial_n_per_m: f64,
+    /// Shear stiffness, N/m.
+    pub k_shear_n_per_m: f64,
+    /// Axial damping, N s/m.
+    pub c_axial_n_s_per_m: f64,
+    /// Shear damping, N s/m.
+    pub c_shear_n_s_per_m: f64,
+}
+
 /// Prescribed motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotionSpec {
@@ -319,6 +358,7 @@ fn read_root(doc: &Document<'_>, root: &Table<'_, '_>) -> Scenario {
     let contact = read_contact(root);
     let bodies = read_bodies(root, &wheel_rail);
     let suspensions = read_suspensions(root, &bodies);
+    let (consist, bodies, suspensions) = read_consist(root, bodies, suspensions);
     let motion = match root.table_opt("motion") {
         Some(t) => {
             let m = MotionSpec {
@@ -418,6 +458,7 @@ fn read_root(doc: &Document<'_>, root: &Table<'_, '_>) -> Scenario {
         contact,
         bodies,
         suspensions,
+        consist,
         motion,
         integrator,
         output,
@@ -753,6 +794,167 @@ fn read_suspensions(root: &Table<'_, '_>, bodies: &[BodySpec]) -> Vec<Suspension
     out
 }
 
+/// `[consist]`: repeats the file's vehicle `count` times, `spacing_m`
+/// apart, bodies and suspension elements named `NAME_1`, `NAME_2`, ...
+/// (front to back), couplers `coupler_1` (between vehicles 1 and 2), ...
+/// Without `[consist]` the vehicle is returned as it is.
+fn read_consist(
+    root: &Table<'_, '_>,
+    bodies: Vec<BodySpec>,
+    suspensions: Vec<SuspensionSpec>,
+) -> (Option<ConsistSpec>, Vec<BodySpec>, Vec<SuspensionSpec>) {
+    let Some(t) = root.table_opt("consist") else {
+        return (None, bodies, suspensions);
+    };
+    let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+    let rigid: Vec<&str> = bodies
+        .iter()
+        .filter(|b| b.kind == BodyKind::Rigid)
+        .map(|b| b.name.as_str())
+        .collect();
+    let count = t.usize_or("count", 1, 1, 1000);
+    let spacing_m = t.f64_req(
+        "spacing_m",
+        "the distance between consecutive vehicles' reference points in m",
+        Range::Positive,
+    );
+    let coupler = match t.table_opt("coupler") {
+        Some(c) => {
+            let body = |key: &'static str, default: Option<&str>| -> String {
+                let n = c
+                    .str_opt(key)
+                    .or_else(|| default.map(|d| d.to_string()))
+                    .unwrap_or_default();
+                if n.is_empty() {
+                    c.report(
+                        key,
+                        "missing; the vehicle has no rigid body to couple (a coupler on a wheelset would turn with the axle)",
+                    );
+                } else if !names.contains(&n.as_str()) {
+                    let hint = super::reader::nearest(&n, &names)
+                        .map(|x| format!(" (did you mean \"{x}\"?)"))
+                        .unwrap_or_default();
+                    c.report(key, format!("no body named \"{n}\"{hint}"));
+                } else if !rigid.contains(&n.as_str()) {
+                    c.report(
+                        key,
+                        format!("\"{n}\" is a wheelset; couple rigid bodies (a point on a wheelset turns with the axle)"),
+                    );
+                }
+                n
+            };
+            let rear_body = body("rear_body", rigid.last().copied());
+            let front_body = body("front_body", rigid.first().copied());
+            let rear_height = bodies
+                .iter()
+                .find(|b| b.name == rear_body)
+                .map_or(f64::NAN, |b| b.height_m);
+            let spec = CouplerSpec {
+                height_m: c.f64_or("height_m", rear_height, Range::Positive),
+                axis: c
+                    .choice_or("axis", "x", &["x", "y", "z"])
+                    .chars()
+                    .next()
+                    .unwrap_or('x'),
+                k_axial_n_per_m: c.f64_req(
+                    "k_axial_n_per_m",
+                    "the coupler's axial stiffness in N/m",
+                    Range::NonNegative,
+                ),
+                k_shear_n_per_m: c.f64_req(
+                    "k_shear_n_per_m",
+                    "the coupler's shear stiffness in N/m",
+                    Range::NonNegative,
+                ),
+                c_axial_n_s_per_m: c.f64_or("c_axial_n_s_per_m", 0.0, Range::NonNegative),
+                c_shear_n_s_per_m: c.f64_or("c_shear_n_s_per_m", 0.0, Range::NonNegative),
+                rear_body,
+                front_body,
+            };
+            c.finish();
+            spec
+        }
+        None => {
+            t.report(
+                "coupler",
+                "missing [consist.coupler] table (k_axial_n_per_m, k_shear_n_per_m)",
+            );
+            return (None, bodies, suspensions);
+        }
+    };
+    t.finish();
+    let consist = ConsistSpec {
+        count,
+        spacing_m,
+        coupler,
+    };
+    let name_in = |n: &str, k: usize| -> String {
+        if n == "track" {
+            n.to_string()
+        } else {
+            format!("{n}_{k}")
+        }
+    };
+    let mut train_bodies = Vec::with_capacity(bodies.len() * count);
+    let mut train_susp = Vec::with_capacity((suspensions.len() + 1) * count);
+    for k in 1..=count {
+        let dx = (k - 1) as f64 * spacing_m;
+        for b in &bodies {
+            train_bodies.push(BodySpec {
+                name: name_in(&b.name, k),
+                x_m: b.x_m - dx,
+                ..b.clone()
+            });
+        }
+        for sp in &suspensions {
+            train_susp.push(SuspensionSpec {
+                name: name_in(&sp.name, k),
+                body1: name_in(&sp.body1, k),
+                body2: name_in(&sp.body2, k),
+                ..sp.clone()
+            });
+        }
+    }
+    let find = |n: &str| bodies.iter().find(|b| b.name == n);
+    if let (Some(rear), Some(front)) = (
+        find(&consist.coupler.rear_body),
+        find(&consist.coupler.front_body),
+    ) {
+        let c = &consist.coupler;
+        // The coupling point lies midway between the reference points of
+        // vehicle k (x = -spacing/2 in its frame) and k+1 (x = +spacing/2).
+        let half = 0.5 * spacing_m;
+        for k in 1..count {
+            train_susp.push(SuspensionSpec {
+                name: format!("coupler_{k}"),
+                body1: name_in(&rear.name, k),
+                point1_m: [-half - rear.x_m, 0.0, c.height_m - rear.height_m],
+                body2: name_in(&front.name, k + 1),
+                point2_m: [half - front.x_m, 0.0, c.height_m - front.height_m],
+                axis: c.axis,
+                k_axial_n_per_m: c.k_axial_n_per_m,
+                k_shear_n_per_m: c.k_shear_n_per_m,
+                c_axial_n_s_per_m: c.c_axial_n_s_per_m,
+                c_shear_n_s_per_m: c.c_shear_n_s_per_m,
+            });
+        }
+    }
+    let mut seen: Vec<&str> = Vec::new();
+    for b in &train_bodies {
+        if seen.contains(&b.name.as_str()) {
+            root.report(
+                "consist",
+                format!(
+                    "the train's body name \"{}\" is taken twice (a body of the file already ends in _N)",
+                    b.name
+                ),
+            );
+        }
+        seen.push(&b.name);
+    }
+    (Some(consist), train_bodies, train_susp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -871,5 +1073,129 @@ mod shipped {
             });
             assert!(!s.bodies.is_empty());
         }
+    }
+}
+
+#[cfg(test)]
+mod consist {
+    use super::*;
+
+    fn train(extra: &[Override]) -> Result<Scenario, Vec<Diagnostic>> {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/train_r1000.toml");
+        read_scenario_with(&file, extra)
+    }
+
+    #[test]
+    fn train_repeats_the_shipped_bogie_verbatim() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let bogie = read_scenario(&dir.join("bogie_r1000.toml")).expect("bogie");
+        let t = train(&[Override::new("consist.count", "3")]).expect("train");
+        assert_eq!(t.bodies.len(), 3 * bogie.bodies.len());
+        // Vehicle k is the bogie with names NAME_k, spacing_m further back.
+        let spacing = t.consist.as_ref().unwrap().spacing_m;
+        for k in 1..=3 {
+            for b in &bogie.bodies {
+                let tb = t
+                    .bodies
+                    .iter()
+                    .find(|x| x.name == format!("{}_{k}", b.name))
+                    .unwrap_or_else(|| panic!("{}_{k}", b.name));
+                let want = BodySpec {
+                    name: tb.name.clone(),
+                    x_m: b.x_m - (k - 1) as f64 * spacing,
+                    ..b.clone()
+                };
+                assert_eq!(tb, &want);
+            }
+            for s in &bogie.suspensions {
+                let ts = t
+                    .suspensions
+                    .iter()
+                    .find(|x| x.name == format!("{}_{k}", s.name))
+                    .unwrap();
+                assert_eq!(ts.body1, format!("{}_{k}", s.body1));
+                assert_eq!(ts.body2, format!("{}_{k}", s.body2));
+                assert_eq!(ts.point1_m, s.point1_m);
+                assert_eq!(ts.k_shear_n_per_m, s.k_shear_n_per_m);
+            }
+        }
+        assert_eq!(t.suspensions.len(), 3 * bogie.suspensions.len() + 2);
+    }
+
+    #[test]
+    fn coupler_points_coincide_in_the_design_position() {
+        let t = train(&[Override::new("consist.count", "4")]).expect("train");
+        let body = |n: &str| t.bodies.iter().find(|b| b.name == n).unwrap();
+        for k in 1..4 {
+            let c = t
+                .suspensions
+                .iter()
+                .find(|s| s.name == format!("coupler_{k}"))
+                .unwrap();
+            assert_eq!(c.body1, format!("bogie_frame_{k}"));
+            assert_eq!(c.body2, format!("bogie_frame_{}", k + 1));
+            let (b1, b2) = (body(&c.body1), body(&c.body2));
+            // Points in the vehicle's longitudinal frame (x ahead, z above the rails).
+            let p1 = [
+                b1.x_m + c.point1_m[0],
+                c.point1_m[1],
+                b1.height_m + c.point1_m[2],
+            ];
+            let p2 = [
+                b2.x_m + c.point2_m[0],
+                c.point2_m[1],
+                b2.height_m + c.point2_m[2],
+            ];
+            for i in 0..3 {
+                assert!(
+                    (p1[i] - p2[i]).abs() < 1e-12,
+                    "coupler_{k}: {p1:?} vs {p2:?}"
+                );
+            }
+            // Midway between the two frames.
+            assert!((p1[0] - 0.5 * (b1.x_m + b2.x_m)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_consists_name_their_fields() {
+        let msgs = |o: &[Override]| -> Vec<String> {
+            train(o)
+                .expect_err("invalid")
+                .iter()
+                .map(|d| d.to_string())
+                .collect()
+        };
+        let m = msgs(&[Override::new(
+            "consist.coupler.rear_body",
+            "\"rear_wheelset\"",
+        )]);
+        assert!(
+            m.iter()
+                .any(|x| x.contains("consist.coupler.rear_body") && x.contains("wheelset")),
+            "{m:#?}"
+        );
+        let m = msgs(&[Override::new(
+            "consist.coupler.front_body",
+            "\"bogie_frme\"",
+        )]);
+        assert!(
+            m.iter().any(|x| x.contains("did you mean \"bogie_frame\"")),
+            "{m:#?}"
+        );
+        let m = msgs(&[Override::new("consist.count", "0")]);
+        assert!(m.iter().any(|x| x.contains("consist.count")), "{m:#?}");
+        // A train that does not fit behind the start point is named.
+        let m = msgs(&[
+            Override::new("consist.count", "40"),
+            Override::new("motion.start_s_m", "80.0"),
+        ]);
+        assert!(
+            m.iter()
+                .any(|x| x.contains("bogie_frame_40") && x.contains("before the track begins")),
+            "{m:#?}"
+        );
+        let m = msgs(&[Override::new("consist.spacing_m", "-5.0")]);
+        assert!(m.iter().any(|x| x.contains("consist.spacing_m")), "{m:#?}");
     }
 }
