@@ -90,12 +90,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let plan = read_plan(file)?;
     if args.check {
         println!(
-            "{}: ok, {} case(s) of {} over {}",
+            "{}: ok, {} case(s) over {}",
             file.display(),
             plan.cases.len(),
-            plan.scenario.display(),
             plan.parameters.join(", ")
         );
+        println!("base scenario: {}", plan.scenario.display());
         for c in &plan.cases {
             println!("  {} ({})", c.name, c.hash);
         }
