@@ -367,3 +367,55 @@ nmae = "x"
         .failure()
         .stderr(predicate::str::contains("--shard"));
 }
+
+/// `railkec validate` runs its cases through the sweep's runner: with two
+/// jobs the report is the one-job report but for the wall times.
+#[test]
+fn validate_with_two_jobs_writes_the_same_report() {
+    let d = dir("validate_jobs");
+    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let report = |jobs: &str| -> String {
+        let out = d.join(format!("jobs{jobs}"));
+        railkec()
+            .args([
+                "validate",
+                "--contact",
+                "kec,elastic-1",
+                "--wheelset-time",
+                "1.0",
+                "--bogie-time",
+                "0.5",
+                "--jobs",
+                jobs,
+            ])
+            .arg("--scenarios")
+            .arg(&scenarios)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        read(&out.join("REPORT.md"))
+    };
+    let (one, two) = (report("1"), report("2"));
+    // Lines that quote wall times (or ratios of them) differ run to run.
+    let timed = |l: &&str| {
+        let l = l.to_lowercase();
+        l.contains("wall") || l.contains("time ratio") || l.contains("ratio elastic/kec")
+    };
+    let keep = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| !timed(l))
+            .map(|l| l.to_string())
+            .collect()
+    };
+    assert_eq!(
+        one.lines().filter(timed).count(),
+        two.lines().filter(timed).count()
+    );
+    let (a, b) = (keep(&one), keep(&two));
+    assert!(a.len() > 50, "a report of {} lines", a.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x, y);
+    }
+    assert_eq!(a.len(), b.len());
+}

@@ -111,6 +111,7 @@ pub fn run_jobs<T: Send>(
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar.set_prefix("sweep");
+        bar.enable_steady_tick(std::time::Duration::from_millis(500));
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
@@ -133,10 +134,13 @@ pub fn run_jobs<T: Send>(
                         Ok(wr) => run_guarded(s, wr.clone(), &job.out, job.plots),
                     },
                 };
-                let t = finish(Finished {
-                    job,
-                    scenario: s.as_ref().ok(),
-                    outcome,
+                // Lines `finish` prints do not tear the progress bar.
+                let t = bar.suspend(|| {
+                    finish(Finished {
+                        job,
+                        scenario: s.as_ref().ok(),
+                        outcome,
+                    })
                 });
                 bar.inc(1);
                 t
