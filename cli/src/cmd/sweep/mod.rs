@@ -37,7 +37,7 @@ pub struct SweepArgs {
     pub sweep: Option<PathBuf>,
     /// Output folder: one folder per case, plan.json, sweep.csv, sweep.json, plots.
     /// Rerunning into the same folder skips the cases already finished there.
-    #[arg(long, required = true)]
+    #[arg(long, required_unless_present = "check")]
     pub out: Option<PathBuf>,
     /// Cases run at once (worker threads); default: every core.
     #[arg(long)]
@@ -82,7 +82,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if let Some(SweepCommand::Merge(m)) = &args.command {
         return merge(m);
     }
-    let (Some(file), Some(out)) = (&args.sweep, &args.out) else {
+    let Some(file) = &args.sweep else {
         bail!("usage: railkec sweep SWEEP.toml --out DIR [--jobs N] [--shard K/N]");
     };
     let jobs = jobs_or_all(args.jobs)?;
@@ -101,6 +101,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         }
         return Ok(());
     }
+    let Some(out) = &args.out else {
+        bail!("--out DIR is needed to run the sweep");
+    };
     run_plan(&plan, out, jobs, shard, !args.no_plots)
 }
 

@@ -81,10 +81,18 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 }
 
 /// The text a case's hash is taken of: the tool's version and the resolved
-/// scenario's Debug text, with the scenario file reduced to its name (so the
-/// same sweep run from another folder or host resumes and merges).
+/// scenario's Debug text, with the scenario file reduced to its name and an
+/// irregularity file given relative to the scenario's folder (so the same
+/// sweep run from another folder or host resumes and merges).
 pub fn resolved_text(s: &Scenario) -> String {
     let mut s = s.clone();
+    // Files the scenario names are resolved against its folder: keep them
+    // relative to it, so the text does not depend on where the folder is.
+    if let (Some(dir), Some(irr)) = (s.file.parent(), &s.track.irregularities)
+        && let Ok(rel) = irr.strip_prefix(dir)
+    {
+        s.track.irregularities = Some(rel.to_path_buf());
+    }
     s.file = PathBuf::from(s.file.file_name().unwrap_or_default());
     format!("railkec {}\n{s:#?}\n", env!("CARGO_PKG_VERSION"))
 }
