@@ -19,8 +19,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 
 use outputs::{
-    CaseRecord, PLAN_FILE, collect_records, plan_json, read_plan_file, read_record, record_of,
-    write_atomic, write_record, write_tables,
+    CaseRecord, PLAN_FILE, SweepHead, collect_records, plan_json, read_plan_file, read_record,
+    record_of, write_atomic, write_record, write_tables,
 };
 use plan::{SweepPlan, parse_shard, read_plan, resolved_text};
 use runner::{RunJob, RunnerOptions, jobs_or_all, run_jobs};
@@ -191,14 +191,13 @@ pub fn run_plan(
         .map(|c| (c.name.clone(), c.hash.clone()))
         .collect();
     let records = collect_records(&[out], &present)?;
-    let files = write_tables(
-        out,
-        &plan.name,
-        &plan.scenario_text,
-        &plan.parameters,
-        &records,
-        plots,
-    )?;
+    let head = SweepHead {
+        name: &plan.name,
+        scenario: &plan.scenario_text,
+        set: &plan.set,
+        parameters: &plan.parameters,
+    };
+    let files = write_tables(out, head, &records, plots)?;
     let count = |s: &str| records.iter().filter(|r| r.status == s).count();
     println!(
         "wrote {} ({} of {} case(s): {} completed, {} stopped early, {} did not run){}",
@@ -244,14 +243,13 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         &args.out.join(PLAN_FILE),
         &(serde_json::to_string_pretty(&first.value)? + "\n"),
     )?;
-    write_tables(
-        &args.out,
-        &first.name,
-        &first.scenario,
-        &first.parameters,
-        &records,
-        !args.no_plots,
-    )?;
+    let head = SweepHead {
+        name: &first.name,
+        scenario: &first.scenario,
+        set: &first.set,
+        parameters: &first.parameters,
+    };
+    write_tables(&args.out, head, &records, !args.no_plots)?;
     println!(
         "merged {} case(s) from {} folder(s) into {}",
         records.len(),

@@ -202,6 +202,7 @@ pub fn plan_json(plan: &SweepPlan) -> Value {
         "sweep": plan.name,
         "description": plan.description,
         "scenario": plan.scenario_text,
+        "set": plan.set.iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
         "parameters": plan.parameters,
         "cases": plan.cases.iter().map(|c| json!({
             "name": c.name, "index": c.index, "hash": c.hash,
@@ -219,6 +220,8 @@ pub struct PlanFile {
     pub name: String,
     /// Base scenario as written.
     pub scenario: String,
+    /// The overrides of every case, `(path, TOML value text)`.
+    pub set: Vec<(String, String)>,
     /// Swept parameters.
     pub parameters: Vec<String>,
     /// `(name, hash)` of every case in order.
@@ -251,7 +254,14 @@ pub fn read_plan_file(dir: &Path) -> Result<PlanFile> {
         .iter()
         .map(|c| Ok((s(&c["name"])?, s(&c["hash"])?)))
         .collect::<Result<Vec<_>>>()?;
+    let set = value["set"]
+        .as_array()
+        .ok_or_else(bad)?
+        .iter()
+        .map(|p| Ok((s(&p[0])?, s(&p[1])?)))
+        .collect::<Result<Vec<_>>>()?;
     Ok(PlanFile {
+        set,
         name: s(&value["sweep"])?,
         scenario: s(&value["scenario"])?,
         parameters,
@@ -336,18 +346,37 @@ pub fn sweep_csv(parameters: &[String], records: &[CaseRecord]) -> String {
     out
 }
 
-/// `sweep.json`: the plan's name, base scenario and parameters, and every
-/// case's record.
-pub fn sweep_json(
-    name: &str,
-    scenario: &str,
-    parameters: &[String],
-    records: &[CaseRecord],
-) -> Value {
+/// What the tables say about the sweep besides its cases.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepHead<'a> {
+    /// Sweep name.
+    pub name: &'a str,
+    /// Base scenario as written in the sweep file.
+    pub scenario: &'a str,
+    /// The overrides of every case, `(path, TOML value text)`.
+    pub set: &'a [(String, String)],
+    /// Swept parameters, in column order.
+    pub parameters: &'a [String],
+}
+
+/// `sweep.json`: the sweep's name, base scenario, fixed overrides and
+/// parameters, and every case's record.
+pub fn sweep_json(head: SweepHead<'_>, records: &[CaseRecord]) -> Value {
+    let set: serde_json::Map<String, Value> = head
+        .set
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                toml_scalar(v).unwrap_or_else(|| json!(cell_text(v))),
+            )
+        })
+        .collect();
     json!({
-        "sweep": name,
-        "scenario": scenario,
-        "parameters": parameters,
+        "sweep": head.name,
+        "scenario": head.scenario,
+        "set": set,
+        "parameters": head.parameters,
         "cases": records.iter().map(|r| json!({
             "name": r.name,
             "parameters": r.values.iter().map(|(k, v)| {
@@ -378,19 +407,17 @@ fn toml_scalar(text: &str) -> Option<Value> {
 /// Returns the plot files written.
 pub fn write_tables(
     out: &Path,
-    name: &str,
-    scenario: &str,
-    parameters: &[String],
+    head: SweepHead<'_>,
     records: &[CaseRecord],
     plots: bool,
 ) -> Result<Vec<String>> {
-    write_atomic(&out.join("sweep.csv"), &sweep_csv(parameters, records))?;
+    write_atomic(&out.join("sweep.csv"), &sweep_csv(head.parameters, records))?;
     write_atomic(
         &out.join("sweep.json"),
-        &(serde_json::to_string_pretty(&sweep_json(name, scenario, parameters, records))? + "\n"),
+        &(serde_json::to_string_pretty(&sweep_json(head, records))? + "\n"),
     )?;
     if plots {
-        sweep_plots(out, parameters, records)
+        sweep_plots(out, head.parameters, records)
     } else {
         Ok(Vec::new())
     }

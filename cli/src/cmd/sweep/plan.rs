@@ -40,6 +40,8 @@ pub struct SweepPlan {
     pub scenario_text: String,
     /// The base scenario file (resolved against the sweep file's folder).
     pub scenario: PathBuf,
+    /// The overrides of every case (`[set]`), `(path, TOML value text)`.
+    pub set: Vec<(String, String)>,
     /// The swept parameter paths, in column order: grid axes in file order,
     /// then paths that only `[[case]]` entries set.
     pub parameters: Vec<String>,
@@ -449,6 +451,10 @@ pub fn read_plan(path: &Path) -> Result<SweepPlan> {
         description,
         scenario_text: scenario_text.unwrap_or_default(),
         scenario: scenario.unwrap_or_default(),
+        set: fixed
+            .iter()
+            .map(|o| (o.path.clone(), o.value.clone()))
+            .collect(),
         parameters,
         cases,
     })
