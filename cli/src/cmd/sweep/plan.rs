@@ -481,6 +481,63 @@ mod tests {
     }
 
     #[test]
+    fn grid_expands_in_file_order_last_axis_fastest_then_cases() {
+        let dir = std::env::temp_dir().join(format!("railkec_plan_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/bogie_r1000.toml");
+        let file = dir.join("s.toml");
+        // "track..." before "contact...": file order, not alphabetical.
+        std::fs::write(
+            &file,
+            format!(
+                "[sweep]\nscenario = {:?}\n[grid]\n\"track.segment[2].radius_m\" = [300.0, 600.0]\ncontact.method = [\"kec\", \"elastic-1\", \"elastic-2\"]\n[[case]]\n\"motion.speed_m_s\" = 12.0\n",
+                base.display().to_string()
+            ),
+        )
+        .unwrap();
+        let plan = read_plan(&file).expect("valid sweep");
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(
+            plan.parameters,
+            [
+                "track.segment[2].radius_m",
+                "contact.method",
+                "motion.speed_m_s"
+            ]
+        );
+        let names: Vec<&str> = plan.cases.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "000_radius_m-300.0_method-kec",
+                "001_radius_m-300.0_method-elastic-1",
+                "002_radius_m-300.0_method-elastic-2",
+                "003_radius_m-600.0_method-kec",
+                "004_radius_m-600.0_method-elastic-1",
+                "005_radius_m-600.0_method-elastic-2",
+                "006_speed_m_s-12.0",
+            ]
+        );
+        // The overrides reached the resolved scenarios.
+        assert_eq!(plan.cases[4].scenario.contact.preset, "elastic-1");
+        assert!(matches!(
+            plan.cases[4].scenario.track.segments[2],
+            vehicle::scenario::schema::SegmentSpec::Curve { radius_m, .. } if radius_m == 600.0
+        ));
+        assert_eq!(plan.cases[6].scenario.motion.speed_m_s, 12.0);
+        // Distinct scenarios, distinct hashes; shards partition the cases.
+        let mut hashes: Vec<&str> = plan.cases.iter().map(|c| c.hash.as_str()).collect();
+        hashes.sort();
+        hashes.dedup();
+        assert_eq!(hashes.len(), 7);
+        let idx = |k| plan.shard(k, 3).iter().map(|c| c.index).collect::<Vec<_>>();
+        assert_eq!(
+            (idx(1), idx(2), idx(3)),
+            (vec![0, 3, 6], vec![1, 4], vec![2, 5])
+        );
+    }
+
+    #[test]
     fn cell_and_slug() {
         assert_eq!(cell_text("\"kec\""), "kec");
         assert_eq!(cell_text("300.0"), "300.0");
