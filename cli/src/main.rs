@@ -44,6 +44,10 @@ enum Command {
     /// decaying or sustained, refines by bisection; CSV, JSON and a plot of
     /// limit-cycle amplitude against speed.
     CriticalSpeed(cmd::critical_speed::CriticalSpeedArgs),
+    /// Run a sweep: a base scenario over a grid or list of overrides, cases
+    /// in parallel (--jobs), sharded across machines (--shard K/N, then
+    /// `sweep merge`), resumable; sweep.csv, sweep.json, plots (docs/sweep.md).
+    Sweep(cmd::sweep::SweepArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -55,6 +59,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Contact(args) => cmd::contact::run(&args),
         Command::CriticalSpeed(args) => cmd::critical_speed::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
     }
 }
 

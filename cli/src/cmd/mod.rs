@@ -6,4 +6,5 @@ pub mod contact;
 pub mod critical_speed;
 pub mod kec_profile;
 pub mod run;
+pub mod sweep;
 pub mod validate;

@@ -26,7 +26,7 @@ use vehicle::scenario::Override;
 use vehicle::{ContactModel, RunSummary};
 use wheel_rail::placement::Side;
 
-use cases::{CaseRun, run_case};
+use cases::{CaseRun, CaseSpec, run_cases};
 use render::{Pick, cell, checks_table, front_wheelset_figure};
 
 /// Options of `railkec validate`.
@@ -47,6 +47,10 @@ pub struct ValidateArgs {
     /// Simulated time of the bogie case, s (the paper's Table 5 times 8 s).
     #[arg(long)]
     pub bogie_time: Option<f64>,
+    /// Runs at once (the cases run through the sweep's runner). Default 1,
+    /// so Table 5's wall times are those of one run alone on the machine.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
 }
 
 /// Forbidden-zone lengths (Table 2's Delta-bar-s, mm) of the sensitivity runs.
@@ -92,93 +96,69 @@ fn figures_of(runs: &[CaseRun], figures: &mut Vec<String>) {
     }
 }
 
-/// One KEC setting of the single wheelset varied: where it settles, or when
-/// and why it stops. Writes a table to `md`, returns its rows for report.json.
-fn sensitivity_table(
-    md: &mut String,
-    ws_file: &std::path::Path,
-    args: &ValidateArgs,
-    (title, intro, column, field): (&str, &str, &str, &str),
-    values: &[f64],
-) -> Vec<Value> {
-    let _ = writeln!(
-        md,
-        "\n### {title}\n\n{intro}\n\n| {column} | outcome | y (mm) | yaw (mrad) | right F^t / F^f (kN) | right Y/Q |\n| --- | --- | --- | --- | --- | --- |"
-    );
+/// The KEC settings of the single wheelset varied by the sensitivity
+/// tables: (table title, introduction, column, field path, values).
+const SENSITIVITIES: [(&str, &str, &str, &str, &[f64]); 2] = [
+    (
+        "Sensitivity to the regularisation length (KEC)",
+        "The single wheelset with the forbidden-zone length Delta-bar-s of Table 2 varied (Delta-hat-s as in \
+         the scenario). Not a paper comparison: it shows how much of the KEC's stationary state the \
+         regularisation sets.",
+        "Delta-bar-s (mm)",
+        "contact.forbidden_transition_mm",
+        &SENSITIVITY_FORBIDDEN_MM,
+    ),
+    (
+        "Sensitivity to the kink rounding window (KEC)",
+        "The single wheelset with the rounding window of the equivalent profile's slope kinks varied \
+         (`[contact] kink_rounding_mm`, default 1 mm; docs/assumptions.md). Not in the paper.",
+        "window (mm)",
+        "contact.kink_rounding_mm",
+        &SENSITIVITY_KINK_MM,
+    ),
+];
+
+/// The sensitivity tables of the single wheelset with KEC (the runs of
+/// [`SENSITIVITIES`] in order): where it settles, or when and why it stops.
+/// Writes the tables to `md`, returns their rows for report.json.
+fn kec_sensitivity(md: &mut String, runs: &[CaseRun]) -> Vec<Value> {
     let mut rows = Vec::new();
-    for &v in values {
-        eprintln!("validate: wheelset_r100 with kec, {field} = {v} ...");
-        let tag = format!("kec_{}_{v}", field.trim_start_matches("contact."));
-        let extra = [Override::new(field, format!("{v:?}"))];
-        let r = run_case(ws_file, "kec", args.wheelset_time, &extra, &args.out, &tag);
-        let failure = r.outcome.as_ref().and_then(|o| o.result.failure.as_ref());
-        let outcome = match (&r.outcome, failure) {
-            (Some(_), None) => "completed".to_string(),
-            (Some(_), Some(fl)) => format!("{} at {} s", fl.kind(), f(fl.time, 2)),
-            (None, _) => "did not run".to_string(),
-        };
-        let c = &r.case;
-        let (y, yaw) = (c.y_mm("wheelset"), c.yaw_mrad("wheelset"));
-        let (ft, ff) = c.tread_flange_kn("wheelset", Side::Right);
-        let yq = c.value(|s| s.wheel("wheelset", Side::Right).map(|w| w.y_over_q));
+    let mut runs = runs.iter();
+    for (title, intro, column, field, values) in SENSITIVITIES {
         let _ = writeln!(
             md,
-            "| {v} | {outcome} | {} | {} | {} / {} | {} |",
-            f(y, 2),
-            f(yaw, 2),
-            f(ft, 2),
-            f(ff, 2),
-            f(yq, 3)
+            "\n### {title}\n\n{intro}\n\n| {column} | outcome | y (mm) | yaw (mrad) | right F^t / F^f (kN) | right Y/Q |\n| --- | --- | --- | --- | --- | --- |"
         );
-        rows.push(json!({"field": field, "value": v, "completed": c.completed(), "outcome": outcome,
-            "error": c.error, "y_mm": y, "yaw_mrad": yaw, "right_tread_fn_kn": ft, "right_flange_fn_kn": ff,
-            "right_y_over_q": yq}));
+        for (&v, r) in values.iter().zip(runs.by_ref()) {
+            let failure = r.outcome.as_ref().and_then(|o| o.result.failure.as_ref());
+            let outcome = match (&r.outcome, failure) {
+                (Some(_), None) => "completed".to_string(),
+                (Some(_), Some(fl)) => format!("{} at {} s", fl.kind(), f(fl.time, 2)),
+                (None, _) => "did not run".to_string(),
+            };
+            let c = &r.case;
+            let (y, yaw) = (c.y_mm("wheelset"), c.yaw_mrad("wheelset"));
+            let (ft, ff) = c.tread_flange_kn("wheelset", Side::Right);
+            let yq = c.value(|s| s.wheel("wheelset", Side::Right).map(|w| w.y_over_q));
+            let _ = writeln!(
+                md,
+                "| {v} | {outcome} | {} | {} | {} / {} | {} |",
+                f(y, 2),
+                f(yaw, 2),
+                f(ft, 2),
+                f(ff, 2),
+                f(yq, 3)
+            );
+            rows.push(json!({"field": field, "value": v, "completed": c.completed(), "outcome": outcome,
+                "error": c.error, "y_mm": y, "yaw_mrad": yaw, "right_tread_fn_kn": ft, "right_flange_fn_kn": ff,
+                "right_y_over_q": yq}));
+        }
+        let _ = writeln!(
+            md,
+            "\nValues are means over the scenario's summary window for a completed run, and the state at the \
+             stop for a run that stopped.\n"
+        );
     }
-    let _ = writeln!(
-        md,
-        "\nValues are means over the scenario's summary window for a completed run, and the state at the stop \
-         for a run that stopped.\n"
-    );
-    rows
-}
-
-/// The sensitivity of the KEC's stationary state to its settings: the
-/// forbidden-zone length of Table 2 and the kink rounding window.
-fn kec_sensitivity(
-    md: &mut String,
-    ws_file: &std::path::Path,
-    args: &ValidateArgs,
-    approach_mm: f64,
-) -> Vec<Value> {
-    let mut rows = sensitivity_table(
-        md,
-        ws_file,
-        args,
-        (
-            "Sensitivity to the regularisation length (KEC)",
-            &format!(
-                "The single wheelset with the forbidden-zone length Delta-bar-s of Table 2 varied (Delta-hat-s = \
-                 {approach_mm} mm as in the scenario). Not a paper comparison: it shows how much of the KEC's \
-                 stationary state the regularisation sets."
-            ),
-            "Delta-bar-s (mm)",
-            "contact.forbidden_transition_mm",
-        ),
-        &SENSITIVITY_FORBIDDEN_MM,
-    );
-    rows.extend(sensitivity_table(
-        md,
-        ws_file,
-        args,
-        (
-            "Sensitivity to the kink rounding window (KEC)",
-            "The single wheelset with the rounding window of the equivalent profile's slope kinks varied \
-             (`[contact] kink_rounding_mm`, default 1 mm; docs/assumptions.md). Not in the paper.",
-            "window (mm)",
-            "contact.kink_rounding_mm",
-        ),
-        &SENSITIVITY_KINK_MM,
-    ));
     rows
 }
 
@@ -267,15 +247,55 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
     }
     md.push('\n');
 
+    // ---- The runs: every case at once through the shared runner ---------
+    if args.jobs == 0 {
+        bail!("--jobs: found 0, expected at least 1");
+    }
+    let with_kec = args.contact.iter().any(|c| c == "kec");
+    let mut specs: Vec<CaseSpec<'_>> = Vec::new();
+    for c in &args.contact {
+        specs.push(CaseSpec {
+            label: format!("wheelset_r100 with {c}"),
+            scenario: &ws_file,
+            contact: c.clone(),
+            end: args.wheelset_time,
+            extra: Vec::new(),
+            tag: c.clone(),
+        });
+    }
+    let mut n_sens = 0;
+    if with_kec {
+        for (_, _, _, field, values) in SENSITIVITIES {
+            for &v in values {
+                specs.push(CaseSpec {
+                    label: format!("wheelset_r100 with kec, {field} = {v}"),
+                    scenario: &ws_file,
+                    contact: "kec".into(),
+                    end: args.wheelset_time,
+                    extra: vec![Override::new(field, format!("{v:?}"))],
+                    tag: format!("kec_{}_{v}", field.trim_start_matches("contact.")),
+                });
+                n_sens += 1;
+            }
+        }
+    }
+    for c in &args.contact {
+        specs.push(CaseSpec {
+            label: format!("bogie_r1000 with {c}"),
+            scenario: &bg_file,
+            contact: c.clone(),
+            end: args.bogie_time,
+            extra: Vec::new(),
+            tag: c.clone(),
+        });
+    }
+    let mut all_runs = run_cases(&specs, &args.out, args.jobs)?.into_iter();
+    let n = args.contact.len();
+    let ws_runs: Vec<CaseRun> = all_runs.by_ref().take(n).collect();
+    let sens_runs: Vec<CaseRun> = all_runs.by_ref().take(n_sens).collect();
+    let bg_runs: Vec<CaseRun> = all_runs.collect();
+
     // ---- Case 1: single wheelset ----------------------------------------
-    let ws_runs: Vec<CaseRun> = args
-        .contact
-        .iter()
-        .map(|c| {
-            eprintln!("validate: wheelset_r100 with {c} ...");
-            run_case(&ws_file, c, args.wheelset_time, &[], &args.out, c)
-        })
-        .collect();
     let _ = writeln!(
         md,
         "## Single wheelset on the R = 100 m curve (paper Sect. 7.2)\n\n\
@@ -343,13 +363,8 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         &mut all_checks,
         checks::force_balance_checks("wheelset R100", &ws_cases, curve_demand(&s)?),
     );
-    let sensitivity = if args.contact.iter().any(|c| c == "kec") {
-        kec_sensitivity(
-            &mut md,
-            &ws_file,
-            args,
-            s.contact.kec_approach_transition_mm,
-        )
+    let sensitivity = if with_kec {
+        kec_sensitivity(&mut md, &sens_runs)
     } else {
         Vec::new()
     };
@@ -358,14 +373,6 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
 
     // ---- Case 2: bogie ---------------------------------------------------
     let bg = crate::cmd::run::load(&bg_file)?;
-    let bg_runs: Vec<CaseRun> = args
-        .contact
-        .iter()
-        .map(|c| {
-            eprintln!("validate: bogie_r1000 with {c} ...");
-            run_case(&bg_file, c, args.bogie_time, &[], &args.out, c)
-        })
-        .collect();
     let _ = writeln!(
         md,
         "\n## Table 4: bogie on the R = 1000 m curve, stationary positions\n\n\
