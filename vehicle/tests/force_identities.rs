@@ -125,9 +125,30 @@ fn balance(s: &Scenario, window: f64) -> Balance {
         want_y += m * (a_c * cf + g * sf + dy(jy));
         want_q += m * (g * cf - a_c * sf + dy(jz));
     }
+    // Each body's lateral equation is written in the track frame at its own
+    // s, so the internal forces cancel in the sum only up to their
+    // longitudinal components seen across the heading differences: an
+    // element's longitudinal force fx on body1 (element x axis, the body's
+    // longitudinal axis to within its yaw) and -fx on body2 add
+    // fx (theta_1 - theta_2) to the sum of the bodies' lateral equations, so
+    // sum Y = sum m a + sum_e fx_e (theta_1 - theta_2). (Elements to the
+    // track are external: none in these vehicles.)
+    let mut frames = 0.0;
+    let heading =
+        |body: &str| col(&format!("{body}.s")).map(|j| track.point(ts.q[i1 * nq + j]).heading);
+    for e in &s.suspensions {
+        if let (Some(fx), Some(h1), Some(h2)) = (
+            ts.output(&format!("{}.fx", e.name)),
+            heading(&e.body1),
+            heading(&e.body2),
+        ) {
+            frames += mean(t, &fx, i0, i1) * (h1 - h2);
+        }
+    }
+    want_y += frames;
     eprintln!(
-        "{} ({}): sum Y {:.2} N (expected {:.2}, demand {:.2}), sum Q {:.2} N (expected {:.2})",
-        s.name, s.contact.preset, sum_y, want_y, demand_y, sum_q, want_q
+        "{} ({}): sum Y {:.2} N (expected {:.2} with {:.2} from the frames' headings, demand {:.2}), sum Q {:.2} N (expected {:.2})",
+        s.name, s.contact.preset, sum_y, want_y, frames, demand_y, sum_q, want_q
     );
     Balance {
         sum_y,
@@ -159,12 +180,12 @@ fn check(b: &Balance, tol_y: f64, tol_q_rel: f64, what: &str) {
 // KEC: the reported y, q are the constraint's multipliers (previous accepted
 // step) plus the creep forces, i.e. what the dynamics apply; in a stationary
 // state the identities hold to the integrator's residual acceleration. 1 N
-// on lateral demands of 0.4-1.1 kN and 1e-4 of the weight. On a bogie each
-// body's y is taken in the track frame at its own s (axes 2.5 mrad apart
-// at R = 1000 m), so opposite longitudinal suspension forces P between the
-// front and rear wheelsets add about 2.5e-3 P to the sum: measured P = 18 N
-// (no cant) and 120 N (100 mm cant, 20 m/s), i.e. 0.04 and 0.30 N, the
-// residuals these tests show.
+// on lateral demands of 0.4-1.1 kN and 1e-4 of the weight. The heading
+// term of `balance` (each body's y in the track frame at its own s) is
+// -0.05 N (no cant) and +0.30 N (100 mm cant, 20 m/s) on the bogie, whose
+// residuals it removes (0.00 N measured after it), and +10.2 N on the coach
+// (primary longitudinal forces of about 1.8 kN per wheelset seen across
+// 6.9-9.0 mrad), where 1.6 N remains.
 
 #[test]
 fn kec_wheelset_r100_forces_add_up() {
@@ -202,6 +223,29 @@ fn kec_bogie_r1000_with_cant_forces_add_up() {
     let b = balance(&s, 1.0);
     assert!(b.demand_y < -500.0, "cant excess expected: {}", b.demand_y);
     check(&b, 1.0, 1e-4, "KEC bogie R1000, 100 mm cant, 20 m/s");
+}
+
+/// The Manchester coach (7 bodies, 8 wheels, 6-DOF primaries and
+/// secondaries, bump stops) on R = 1200 m with 100 mm cant at 40 m/s: the
+/// issue's case, where the Eq. 11 point forces summed to 68.5-69.3 kN
+/// against the 30.1 kN the uncompensated lateral acceleration needs.
+#[test]
+fn kec_coach_r1200_with_cant_forces_add_up() {
+    let b = balance(&scenario("manchester_vehicle1_curve.toml"), 1.0);
+    assert!(
+        b.demand_y > 25e3,
+        "cant deficiency expected: {}",
+        b.demand_y
+    );
+    // 3 N = 1e-4 of the lateral demand (measured 1.6 N after the heading
+    // term of 10.2 N; the car body rolls in a lightly damped 0.6 Hz mode, so
+    // the window is not stationary and its mean accelerations carry -64 N).
+    check(
+        &b,
+        3.0,
+        1e-4,
+        "KEC Manchester coach R1200, 100 mm cant, 40 m/s",
+    );
 }
 
 // Elastic: the reported y, q are the contact forces applied. The bogie
