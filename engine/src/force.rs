@@ -267,6 +267,39 @@ pub trait ForceElement: Send {
         let _ = ctx;
         states.fill(0.0);
     }
+    /// Whether the element wants [`Self::step_accepted`] calls. The system
+    /// asks once, when it is built; with no element answering `true` it does
+    /// no work for the hook at all. Default: `false`.
+    fn uses_step_accepted(&self) -> bool {
+        false
+    }
+    /// Called once for every new accepted state of the run, with that
+    /// state's context: after the initial state ([`crate::System::initial_state`]),
+    /// after every step the integrator accepts (after its error test and any
+    /// projection of the state), and when the accepted state is replaced
+    /// ([`crate::System::accept_state`]: an integrator restart at a track
+    /// joint or a unilateral switch). Never for the trial states of the
+    /// integrator's Newton iteration, its finite-difference Jacobians or
+    /// rejected steps, nor for output evaluations at interpolated times.
+    ///
+    /// `ctx` is exactly the accepted state (coordinates, velocities,
+    /// kinematics, internal states at `ctx.t()`; reactions of that step). If
+    /// the integrator's last evaluation was not exactly there (its final
+    /// corrector iterate differs from the accepted state by the last Newton
+    /// update), the system solves the dependent coordinates and velocities and
+    /// updates the body kinematics at the accepted state for this call (no
+    /// forces or accelerations; counted in
+    /// [`crate::EngineStats::hook_evaluations`]).
+    ///
+    /// What it is for: state an element keeps between evaluations that must
+    /// depend only on accepted states, e.g. the start of a contact search
+    /// (warm start from the last accepted contact point), so that the forces
+    /// of one step do not depend on the order of the trial evaluations within
+    /// it. Called only if [`Self::uses_step_accepted`] is `true`. Must not
+    /// allocate. Default: nothing.
+    fn step_accepted(&mut self, ctx: &ForceContext) {
+        let _ = ctx;
+    }
 }
 
 /// Uniform gravity on a set of bodies.

@@ -113,6 +113,15 @@ pub struct EngineStats {
     pub accepted_steps: u64,
     /// Extra evaluations made in `step_accepted` because the accepted state was not the last one evaluated.
     pub accept_evaluations: u64,
+    /// Kinematic evaluations (dependent coordinates, velocities and body
+    /// kinematics, no forces) at accepted states for
+    /// [`ForceElement::step_accepted`], made when the accepted state was not
+    /// exactly the last one evaluated (only with an element whose
+    /// [`ForceElement::uses_step_accepted`] is `true`).
+    pub hook_evaluations: u64,
+    /// Calls of the accepted-state hook (each one calls every element that
+    /// uses it).
+    pub hook_calls: u64,
 }
 
 /// Collects bodies, force elements and constraints, then [`SystemBuilder::build`]s a [`System`].
@@ -437,6 +446,8 @@ pub struct System {
     /// Whether evaluations set the internal states to their rest values
     /// (initialisation and static equilibrium) instead of reading them.
     relax_states: bool,
+    /// The force elements that use [`ForceElement::step_accepted`].
+    hook_elements: Vec<usize>,
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> EngineError {
@@ -652,6 +663,9 @@ impl System {
             nz += f.num_states();
         }
         state_offsets.push(nz);
+        let hook_elements = (0..forces.len())
+            .filter(|&i| forces[i].uses_step_accepted())
+            .collect();
         let mut wrenches = BodyWrenches::new(nb);
         wrenches.state_rates = vec![0.0; nz];
         wrenches.clear();
@@ -702,6 +716,7 @@ impl System {
             state_offsets,
             z: vec![0.0; nz],
             relax_states: false,
+            hook_elements,
         };
         sys.layout()?;
         Ok(sys)
@@ -1062,6 +1077,8 @@ impl System {
         x[2 * self.state_coords.len()..].copy_from_slice(&self.z);
         self.accept_current(t0);
         self.x0.copy_from_slice(&x);
+        // The evaluation above was at exactly this state.
+        self.notify_accepted(t0, &x, true)?;
         Ok(x)
     }
 
@@ -1841,6 +1858,79 @@ impl System {
     pub fn accept_state(&mut self, t: f64, x: &[f64]) -> Result<(), EngineError> {
         self.evaluate_for_output(t, x)?;
         self.accept_current(t);
+        self.notify_accepted(t, x, true)
+    }
+
+    /// Calls [`ForceElement::step_accepted`] of the elements that use it with
+    /// the accepted state `(t, x)` (after [`Self::accept_current`]). With
+    /// `current` the system's coordinates and kinematics are those of `x`;
+    /// otherwise, unless the last evaluation was exactly `(t, x)`, the
+    /// dependent coordinates, velocities and body kinematics are brought to
+    /// `x` first (no forces, accelerations or multipliers: those of the
+    /// last evaluation stay, and so does the accepted step of the system's
+    /// own predictions, so an element that only observes changes nothing).
+    fn notify_accepted(&mut self, t: f64, x: &[f64], current: bool) -> Result<(), EngineError> {
+        if self.hook_elements.is_empty() {
+            return Ok(());
+        }
+        let exact = current || (self.last_valid && self.last_t == t && self.last_x[..] == x[..]);
+        if !exact {
+            self.stats.hook_evaluations += 1;
+            self.last_valid = false;
+            self.kinematics_at(t, x)?;
+        }
+        self.stats.hook_calls += 1;
+        let ctx = ForceContext {
+            t,
+            q: &self.q,
+            qdot: &self.qd,
+            bodies: &self.bodies,
+            kin: &self.kin,
+            track: &self.track,
+            reactions: &self.lambda_accepted,
+            reaction_offsets: &self.reaction_offsets,
+            row_active: &self.row_active,
+            extra_offsets: &self.extra_bounds,
+            states: &[],
+        };
+        for &i in &self.hook_elements {
+            let c = ForceContext {
+                states: &self.z[self.state_offsets[i]..self.state_offsets[i + 1]],
+                ..ctx
+            };
+            self.forces[i].step_accepted(&c);
+        }
+        Ok(())
+    }
+
+    /// Coordinates, velocities, internal states and body kinematics at the
+    /// state `x` (Newton on the dependent coordinates from their current
+    /// values), without forces.
+    fn kinematics_at(&mut self, t: f64, x: &[f64]) -> Result<(), EngineError> {
+        let ns = self.state_coords.len();
+        for (k, &g) in self.state_coords.iter().enumerate() {
+            self.q[g] = x[k];
+            self.qd[g] = x[ns + k];
+        }
+        self.z.copy_from_slice(&x[2 * ns..]);
+        if self.options.formulation == Formulation::Partitioned {
+            for k in 0..self.clusters.len() {
+                if self.clusters[k].m == 0 {
+                    continue;
+                }
+                self.solve_positions(k, t, self.options.newton_max_iter)?;
+                self.solve_velocities(k, t);
+            }
+        }
+        for b in 0..self.bodies.len() {
+            self.kin[b].update(
+                &self.track,
+                &self.q[6 * b..6 * b + 6],
+                &self.qd[6 * b..6 * b + 6],
+            );
+            self.wrenches.kin_rot[b] = self.kin[b].rotation;
+        }
+        self.last_t = t;
         Ok(())
     }
 
@@ -1984,6 +2074,9 @@ impl OdeProblem for System {
             self.last_valid = true;
         }
         self.accept_current(t);
+        if let Err(e) = self.notify_accepted(t, x, false) {
+            return Err(self.record_error(e));
+        }
         Ok(changed)
     }
 }
