@@ -450,6 +450,13 @@ pub struct System {
     hook_elements: Vec<usize>,
 }
 
+/// Whether every value is finite: `v * 0` is 0 for a finite `v` and NaN
+/// for an infinite or NaN one, so the sum is 0 exactly when all are finite
+/// (branch-free over the slice).
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0.0, |a, x| a + x * 0.0) == 0.0
+}
+
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> EngineError {
     EngineError::InvalidModel {
         field: field.into(),
@@ -1420,16 +1427,22 @@ impl System {
                     }
                 }
             }
-            for (qi, g) in qf.iter_mut().zip(&self.wrenches.generalized[b]) {
+            for (qi, g) in qf
+                .as_mut_slice()
+                .iter_mut()
+                .zip(&self.wrenches.generalized[b])
+            {
                 *qi += g;
             }
-            if !mm.iter().all(|v| v.is_finite()) {
+            // Over the contiguous storage (nalgebra's matrix iterator costs
+            // several times a slice's).
+            if !all_finite(mm.as_slice()) {
                 return Err(EngineError::NonFiniteMass {
                     time: t,
                     body: body.name.clone(),
                 });
             }
-            if !qf.iter().all(|v| v.is_finite()) {
+            if !all_finite(qf.as_slice()) {
                 return Err(EngineError::NonFiniteForce {
                     time: t,
                     body: body.name.clone(),
