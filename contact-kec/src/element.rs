@@ -512,6 +512,10 @@ pub struct KecCreepForce {
     /// only on the profile curvatures there, so within one step (where the
     /// normal force is the previous step's, paper Sect. 6) it is solved once.
     shape_cache: [[Cell<Option<CachedShape>>; 2]; 2],
+    /// The normal forces of the last RHS evaluation, written in place there
+    /// (boxed so that taking it out for the call moves a pointer, not the
+    /// struct; allocated at construction).
+    normal_scratch: Option<Box<KecNormalForces>>,
 }
 
 /// Default tension of a wheel's vertical reaction (the KEC multipliers of
@@ -560,6 +564,7 @@ impl KecCreepForce {
             rail_level: 0.0,
             checked: false,
             shape_cache: Default::default(),
+            normal_scratch: Some(Box::new(KecNormalForces::empty())),
         }
     }
 
@@ -607,6 +612,9 @@ impl KecCreepForce {
         LIFT_ROWS.map(|row| r[row])
     }
 
+    /// The creep of the real point `p` carrying `normal_force`, handed to
+    /// `visit` (constructed in place, not moved out of a `Result`).
+    #[allow(clippy::too_many_arguments)]
     fn point_creep(
         &self,
         ctx: &ForceContext,
@@ -614,7 +622,8 @@ impl KecCreepForce {
         normal_force: f64,
         a_i: &nalgebra::Matrix3<f64>,
         cache: &Cell<Option<CachedShape>>,
-    ) -> Result<PointCreep, KecError> {
+        visit: &mut impl FnMut(&PointCreep),
+    ) -> Result<(), KecError> {
         let b = self.bodies[0];
         let kin = ctx.kinematics(b);
         let arm = a_i * Vector3::new(0.0, p.position.x, p.position.y);
@@ -678,20 +687,22 @@ impl KecCreepForce {
         } else {
             TangentialForces::default()
         };
-        Ok(PointCreep {
+        visit(&PointCreep {
             point: *p,
             normal_force,
             creepages,
             forces,
             frame,
             arm,
-        })
+        });
+        Ok(())
     }
 
     /// The full contact evaluation for the state in `ctx` (no side effects).
     pub fn evaluate(&self, ctx: &ForceContext) -> Result<KecContactState, KecError> {
         let mut out = [[None; 2]; 2];
-        let (kec, normal, multipliers) = self.evaluate_with(ctx, &mut |side, slot, pc| {
+        let mut normal = KecNormalForces::empty();
+        let (kec, multipliers) = self.evaluate_with(ctx, &mut normal, &mut |side, slot, pc| {
             out[side][slot] = Some(*pc);
         })?;
         Ok(KecContactState {
@@ -710,8 +721,9 @@ impl KecCreepForce {
     fn evaluate_with(
         &self,
         ctx: &ForceContext,
+        normal: &mut KecNormalForces,
         visit: &mut impl FnMut(usize, usize, &PointCreep),
-    ) -> Result<(KecState, KecNormalForces, [f64; 4]), KecError> {
+    ) -> Result<(KecState, [f64; 4]), KecError> {
         let b = self.bodies[0];
         let q = ctx.body_q(b);
         let kec = KecState {
@@ -736,24 +748,27 @@ impl KecCreepForce {
                 self.ws.lateral_datum(),
             );
         }
-        let normal = self.ws.normal_forces_on_rails(
+        self.ws.normal_forces_on_rails_into(
             &kec,
             &reaction,
             self.settings.split,
             self.on_rail(ctx),
+            normal,
         )?;
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = ctx.kinematics(b).rotation_without_pitch;
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
             let slots = &self.shape_cache[k];
-            let pc = self.point_creep(ctx, &w.tread_point, w.tread, &a_i, &slots[0])?;
-            visit(k, 0, &pc);
+            self.point_creep(ctx, &w.tread_point, w.tread, &a_i, &slots[0], &mut |pc| {
+                visit(k, 0, pc)
+            })?;
             if w.two_point {
-                let pc = self.point_creep(ctx, &w.flange_point, w.flange, &a_i, &slots[1])?;
-                visit(k, 1, &pc);
+                self.point_creep(ctx, &w.flange_point, w.flange, &a_i, &slots[1], &mut |pc| {
+                    visit(k, 1, pc)
+                })?;
             }
         }
-        Ok((kec, normal, multipliers))
+        Ok((kec, multipliers))
     }
 }
 
@@ -822,12 +837,17 @@ impl ForceElement for KecCreepForce {
         // The wrenches go straight into `out` (a lifted wheel has no normal
         // force and so no creep force; the engine releases and re-attaches
         // the constraint's rows, see `LiftSettings`).
-        self.evaluate_with(ctx, &mut |_, _, pc| {
+        let mut normal = self
+            .normal_scratch
+            .take()
+            .unwrap_or_else(|| Box::new(KecNormalForces::empty()));
+        let r = self.evaluate_with(ctx, &mut normal, &mut |_, _, pc| {
             let (f, m) = pc.forces.to_common_frame(&pc.frame);
             out.add_force_at_offset(b, &pc.arm, &f);
             out.add_torque(b, &m);
-        })
-        .map_err(|e| EngineError::ForceElement {
+        });
+        self.normal_scratch = Some(normal);
+        r.map_err(|e| EngineError::ForceElement {
             time: ctx.t(),
             element: self.name.clone(),
             recoverable: e.is_recoverable(),

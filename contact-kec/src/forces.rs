@@ -169,6 +169,31 @@ pub struct WheelNormalForces {
 }
 
 impl WheelNormalForces {
+    /// No force on `side`, all points at the origin with a vertical normal
+    /// (a value to be overwritten).
+    fn empty(side: Side) -> Self {
+        let p = RealPoint {
+            y: 0.0,
+            wheel_y: 0.0,
+            rail_y: 0.0,
+            normal: Vector2::new(0.0, 1.0),
+            position: Vector2::zeros(),
+            rolling_radius: 0.0,
+            wheel_curvature: 0.0,
+            rail_curvature: 0.0,
+        };
+        Self {
+            side,
+            resultant: 0.0,
+            tread: 0.0,
+            flange: 0.0,
+            resultant_point: p,
+            tread_point: p,
+            flange_point: p,
+            two_point: false,
+        }
+    }
+
     /// Roll torque of the applied (split) forces about the wheelset centre, N m.
     pub fn applied_torque(&self) -> f64 {
         self.tread * cross(&self.tread_point.position, &self.tread_point.normal)
@@ -204,6 +229,19 @@ pub struct KecNormalForces {
 }
 
 impl KecNormalForces {
+    /// No forces (a value to be overwritten by the `*_into` evaluations,
+    /// e.g. [`KecWheelset::normal_forces_on_rails_into`]).
+    pub fn empty() -> Self {
+        Self {
+            left: WheelNormalForces::empty(Side::Left),
+            right: WheelNormalForces::empty(Side::Right),
+            reaction_torque: 0.0,
+            applied_torque: 0.0,
+            reaction_lateral: f64::NAN,
+            applied_lateral: 0.0,
+        }
+    }
+
     /// (applied - reaction) / |reaction| torque, dimensionless (x 100 for %).
     pub fn moment_error(&self) -> f64 {
         (self.applied_torque - self.reaction_torque) / self.reaction_torque.abs()
@@ -286,22 +324,36 @@ fn reaction_split(
     Ok(())
 }
 
+#[cfg(test)]
 fn wheel_forces(
     side: Side,
     f_n: f64,
     contact: &RealContact,
 ) -> Result<WheelNormalForces, KecError> {
-    Ok(match *contact {
-        RealContact::Single(p) => WheelNormalForces {
-            side,
-            resultant: f_n,
-            tread: f_n,
-            flange: 0.0,
-            resultant_point: p,
-            tread_point: p,
-            flange_point: p,
-            two_point: false,
-        },
+    let mut w = WheelNormalForces::empty(side);
+    wheel_forces_into(side, f_n, contact, &mut w)?;
+    Ok(w)
+}
+
+/// [`wheel_forces`] written into `w` (the RHS path: no move of the struct
+/// out of a `Result`).
+fn wheel_forces_into(
+    side: Side,
+    f_n: f64,
+    contact: &RealContact,
+    w: &mut WheelNormalForces,
+) -> Result<(), KecError> {
+    match contact {
+        RealContact::Single(p) => {
+            w.side = side;
+            w.resultant = f_n;
+            w.tread = f_n;
+            w.flange = 0.0;
+            w.resultant_point = *p;
+            w.tread_point = *p;
+            w.flange_point = *p;
+            w.two_point = false;
+        }
         RealContact::TwoPoint {
             fictitious,
             tread,
@@ -309,18 +361,17 @@ fn wheel_forces(
             ..
         } => {
             let (ft, ff) = split_two_point(f_n, &fictitious.normal, &tread.normal, &flange.normal)?;
-            WheelNormalForces {
-                side,
-                resultant: f_n,
-                tread: ft,
-                flange: ff,
-                resultant_point: fictitious,
-                tread_point: tread,
-                flange_point: flange,
-                two_point: true,
-            }
+            w.side = side;
+            w.resultant = f_n;
+            w.tread = ft;
+            w.flange = ff;
+            w.resultant_point = *fictitious;
+            w.tread_point = *tread;
+            w.flange_point = *flange;
+            w.two_point = true;
         }
-    })
+    }
+    Ok(())
 }
 
 impl KecWheelset {
@@ -332,6 +383,21 @@ impl KecWheelset {
         q_z: f64,
         q_roll: f64,
     ) -> Result<KecNormalForces, KecError> {
+        let mut nf = KecNormalForces::empty();
+        self.normal_forces_into(x, q_z, q_roll, &mut nf)?;
+        Ok(nf)
+    }
+
+    /// [`Self::normal_forces`] written into `nf` (no move of the struct out
+    /// of a `Result`; all fields are overwritten, `reaction_lateral` with
+    /// NaN).
+    pub fn normal_forces_into(
+        &self,
+        x: &KecState,
+        q_z: f64,
+        q_roll: f64,
+        nf: &mut KecNormalForces,
+    ) -> Result<(), KecError> {
         let cl = self.left().real_contact(x.s_left);
         let cr = self.right().real_contact(x.s_right);
         let (fl, fr) = normal_forces_from_reactions(
@@ -341,16 +407,13 @@ impl KecWheelset {
             cr.resultant_point(),
             x.roll,
         )?;
-        let left = wheel_forces(Side::Left, fl, &cl)?;
-        let right = wheel_forces(Side::Right, fr, &cr)?;
-        Ok(KecNormalForces {
-            left,
-            right,
-            reaction_torque: q_roll,
-            applied_torque: left.applied_torque() + right.applied_torque(),
-            reaction_lateral: f64::NAN,
-            applied_lateral: applied_lateral(&left, x.roll) + applied_lateral(&right, x.roll),
-        })
+        wheel_forces_into(Side::Left, fl, &cl, &mut nf.left)?;
+        wheel_forces_into(Side::Right, fr, &cr, &mut nf.right)?;
+        nf.reaction_torque = q_roll;
+        nf.applied_torque = nf.left.applied_torque() + nf.right.applied_torque();
+        nf.reaction_lateral = f64::NAN;
+        nf.applied_lateral = applied_lateral(&nf.left, x.roll) + applied_lateral(&nf.right, x.roll);
+        Ok(())
     }
 
     /// [`Self::normal_forces`] from the constraint's whole planar reaction
@@ -365,7 +428,20 @@ impl KecWheelset {
         r: &WheelsetReaction,
         split: TwoPointSplit,
     ) -> Result<KecNormalForces, KecError> {
-        let mut nf = self.normal_forces(x, r.vertical, r.roll)?;
+        let mut nf = KecNormalForces::empty();
+        self.normal_forces_split_into(x, r, split, &mut nf)?;
+        Ok(nf)
+    }
+
+    /// [`Self::normal_forces_split`] written into `nf`.
+    pub fn normal_forces_split_into(
+        &self,
+        x: &KecState,
+        r: &WheelsetReaction,
+        split: TwoPointSplit,
+        nf: &mut KecNormalForces,
+    ) -> Result<(), KecError> {
+        self.normal_forces_into(x, r.vertical, r.roll, nf)?;
         nf.reaction_lateral = r.lateral;
         if split == TwoPointSplit::Reaction && (nf.left.two_point || nf.right.two_point) {
             reaction_split(&mut nf.left, &mut nf.right, r, x.roll, self.r0())?;
@@ -373,7 +449,7 @@ impl KecWheelset {
             nf.applied_lateral =
                 applied_lateral(&nf.left, x.roll) + applied_lateral(&nf.right, x.roll);
         }
-        Ok(nf)
+        Ok(())
     }
 }
 
@@ -394,8 +470,23 @@ impl KecWheelset {
         split: TwoPointSplit,
         on_rail: [bool; 2],
     ) -> Result<KecNormalForces, KecError> {
+        let mut nf = KecNormalForces::empty();
+        self.normal_forces_on_rails_into(x, r, split, on_rail, &mut nf)?;
+        Ok(nf)
+    }
+
+    /// [`Self::normal_forces_on_rails`] written into `nf` (the creep force's
+    /// RHS path: no move of the struct out of a `Result`).
+    pub fn normal_forces_on_rails_into(
+        &self,
+        x: &KecState,
+        r: &WheelsetReaction,
+        split: TwoPointSplit,
+        on_rail: [bool; 2],
+        nf: &mut KecNormalForces,
+    ) -> Result<(), KecError> {
         if on_rail == [true, true] {
-            return self.normal_forces_split(x, r, split);
+            return self.normal_forces_split_into(x, r, split, nf);
         }
         let cl = self.left().real_contact(x.s_left);
         let cr = self.right().real_contact(x.s_right);
@@ -409,16 +500,13 @@ impl KecWheelset {
         };
         let fl = if on_rail[0] { on_force(&cl) } else { 0.0 };
         let fr = if on_rail[1] { on_force(&cr) } else { 0.0 };
-        let left = wheel_forces(Side::Left, fl, &cl)?;
-        let right = wheel_forces(Side::Right, fr, &cr)?;
-        Ok(KecNormalForces {
-            left,
-            right,
-            reaction_torque: r.roll,
-            applied_torque: left.applied_torque() + right.applied_torque(),
-            reaction_lateral: r.lateral,
-            applied_lateral: applied_lateral(&left, x.roll) + applied_lateral(&right, x.roll),
-        })
+        wheel_forces_into(Side::Left, fl, &cl, &mut nf.left)?;
+        wheel_forces_into(Side::Right, fr, &cr, &mut nf.right)?;
+        nf.reaction_torque = r.roll;
+        nf.applied_torque = nf.left.applied_torque() + nf.right.applied_torque();
+        nf.reaction_lateral = r.lateral;
+        nf.applied_lateral = applied_lateral(&nf.left, x.roll) + applied_lateral(&nf.right, x.roll);
+        Ok(())
     }
 }
 
