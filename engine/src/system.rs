@@ -1264,10 +1264,20 @@ impl System {
             let cl = &mut self.clusters[k];
             let m = cl.m;
             let ma = s.rows.len();
-            for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                for (d, &i) in dst.iter_mut().zip(&s.rows) {
-                    *d += src[i];
+            if ma == s.m {
+                // All rows active (`rows` is then 0..m): contiguous columns.
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, v) in dst.iter_mut().zip(src) {
+                        *d += v;
+                    }
+                }
+            } else {
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                        *d += src[i];
+                    }
                 }
             }
             if with_ct {
@@ -1647,10 +1657,20 @@ impl System {
             let cl = &mut self.clusters[k];
             let m = cl.m;
             let ma = s.rows.len();
-            for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                for (d, &i) in dst.iter_mut().zip(&s.rows) {
-                    *d += src[i];
+            if ma == s.m {
+                // All rows active (`rows` is then 0..m): contiguous columns.
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, v) in dst.iter_mut().zip(src) {
+                        *d += v;
+                    }
+                }
+            } else {
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                        *d += src[i];
+                    }
                 }
             }
         }
