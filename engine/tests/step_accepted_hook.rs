@@ -8,8 +8,8 @@
 use std::sync::{Arc, Mutex};
 
 use engine::{
-    BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement, SimulationOptions,
-    SolverChoice, System, SystemBuilder, simulate_with_progress,
+    BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement, Formulation,
+    SimulationOptions, SolverChoice, System, SystemBuilder, SystemOptions, simulate_with_progress,
 };
 use integrators::{Integrator, Ndf, SolverOptions};
 use wheel_rail::track::{CurveDirection, Track, TrackBuilder};
@@ -63,7 +63,18 @@ fn curved_track() -> Track {
 /// The bogie-like test model (two wheelsets on knife-edge constraints with
 /// extras, a frame on bushings), optionally with the recorder on the frame.
 fn model(track: Track, recorder: bool) -> (System, Seen, Arc<Mutex<u64>>) {
-    let mut b = SystemBuilder::new(track);
+    model_with(track, recorder, Formulation::Partitioned)
+}
+
+fn model_with(
+    track: Track,
+    recorder: bool,
+    formulation: Formulation,
+) -> (System, Seen, Arc<Mutex<u64>>) {
+    let mut b = SystemBuilder::new(track).options(SystemOptions {
+        formulation,
+        ..SystemOptions::default()
+    });
     let [_, _, frame] = engine::test_models::bogie_like(&mut b, 3.0, 10.0);
     let seen: Seen = Arc::new(Mutex::new(Vec::new()));
     let evaluations = Arc::new(Mutex::new(0));
@@ -102,14 +113,23 @@ fn knife_edge_residual(q: &[f64], w: usize, e: usize) -> f64 {
 }
 
 /// Driving the NDF by hand: after the initial state and after every step the
-/// recorder has been told exactly the integrator's accepted state (the
-/// independent coordinates and velocities bit for bit), once, at the
-/// integrator's time; the dependent coordinates it sees satisfy the
-/// constraints; it is never called for the trial evaluations (there are many
-/// more of those); the kinematic evaluations made for it are counted.
+/// recorder has been told exactly the integrator's accepted state (its
+/// coordinates and velocities, up to the round-off of the integrator's
+/// history sum), once, at the integrator's time; the dependent coordinates
+/// it sees satisfy the constraints; it is never called for the trial
+/// evaluations (there are many more of those); the kinematic evaluations
+/// made for it are counted: one per step in the partitioned form (the
+/// accepted state is the last corrector iterate plus the last Newton
+/// update), none in the index-1 form (its projection evaluates the accepted
+/// state anyway).
 #[test]
 fn the_hook_sees_exactly_the_integrators_accepted_states() {
-    let (mut sys, seen, evaluations) = model(Track::straight(), true);
+    check_accepted_states(Formulation::Partitioned);
+    check_accepted_states(Formulation::FullIndex1);
+}
+
+fn check_accepted_states(formulation: Formulation) {
+    let (mut sys, seen, evaluations) = model_with(Track::straight(), true, formulation);
     let x0 = sys.initial_state(0.0).unwrap();
     assert_eq!(seen.lock().unwrap().len(), 1, "the initial state is told");
     let coords = sys.state_coordinates().to_vec();
@@ -154,17 +174,18 @@ fn the_hook_sees_exactly_the_integrators_accepted_states() {
     let est = *integ.problem().stats();
     assert_eq!(stats.steps, steps as u64);
     assert_eq!(est.accepted_steps, steps as u64);
-    // One call per accepted step (the initial one was before the counters'
-    // integrator existed but is counted by the system too).
+    // One call per accepted step plus the initial state's (the counters
+    // were not reset in between).
     assert_eq!(est.hook_calls, steps as u64 + 1);
-    // The NDF's accepted state is its last corrector iterate plus the last
-    // Newton update, never exactly the last evaluated one: a kinematic
-    // evaluation per step.
-    assert_eq!(est.hook_evaluations, steps as u64);
+    let expected = match formulation {
+        Formulation::Partitioned => steps as u64,
+        Formulation::FullIndex1 => 0,
+    };
+    assert_eq!(est.hook_evaluations, expected, "{formulation:?}");
     let n_eval = *evaluations.lock().unwrap();
     eprintln!(
-        "{steps} steps: {} RHS evaluations, {n_eval} force evaluations of the recorder, \
-         {} hook calls, {} hook evaluations",
+        "{formulation:?}, {steps} steps: {} RHS evaluations, {n_eval} force evaluations of the \
+         recorder, {} hook calls, {} hook evaluations",
         stats.rhs_evals, est.hook_calls, est.hook_evaluations
     );
     assert!(n_eval > steps as u64 + 1, "trial evaluations happen too");
