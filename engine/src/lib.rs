@@ -12,7 +12,10 @@
 //!    elements, creep and elastic contact in other crates) add forces and
 //!    torques; they couple bodies only through forces, and may own
 //!    first-order internal states (a series spring-damper's damper
-//!    deflection) that the system integrates with the body states.
+//!    deflection) that the system integrates with the body states. An
+//!    element may also ask to be told every accepted state
+//!    ([`ForceElement::step_accepted`], e.g. to warm-start a contact search
+//!    from the last accepted step only, never from trial evaluations).
 //! 4. [`Constraint`]s (the driving constraint [`PrescribedCoordinate`], KEC
 //!    contact in `contact-kec`) state their dependent coordinates and may own
 //!    inertia-free extra coordinates; bodies linked by constraints form
