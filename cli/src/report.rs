@@ -152,6 +152,8 @@ pub fn summary_json(sm: &RunSummary) -> Value {
                 "fn_kn": r(w.normal * 1e-3),
                 "tread_fn_kn": r(w.tread_normal * 1e-3),
                 "flange_fn_kn": r(w.flange_normal * 1e-3),
+                "eq12_tread_fn_kn": r(w.eq12_tread_normal * 1e-3),
+                "eq12_flange_fn_kn": r(w.eq12_flange_normal * 1e-3),
                 "fx_kn": r(w.fx * 1e-3),
                 "fy_kn": r(w.fy * 1e-3),
                 "wheel_y_mm": r(w.wheel_y * 1e3),
@@ -375,8 +377,8 @@ pub fn plots(
         let mut normal = Vec::new();
         for (k, (q, label)) in [
             ("fn", "resultant F^n"),
-            ("tread_fn", "tread F^t"),
-            ("flange_fn", "flange F^f"),
+            ("tread_fn", "tread (< 15 deg)"),
+            ("flange_fn", "flange (>= 15 deg)"),
         ]
         .iter()
         .enumerate()

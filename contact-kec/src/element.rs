@@ -855,9 +855,16 @@ impl ForceElement for KecCreepForce {
         })?;
         Ok(())
     }
-    /// Per wheel (`left.`/`right.`): `fn` resultant F^n, `tread_fn` F^t,
-    /// `flange_fn` F^f (N, paper Eq. 11/12: the forces that feed the creep
-    /// law); `fx`, `fy` the creep force sum in the track frame (longitudinal,
+    /// Per wheel (`left.`/`right.`): `fn` resultant F^n, `tread_fn` and
+    /// `flange_fn` (N): the paper's Eq. 11/12 point forces (the forces that
+    /// feed the creep law) classed by each point's contact angle as the
+    /// elastic contact classes its patches, tread below 15 deg and flange
+    /// (root and flank) from 15 deg
+    /// ([`WheelNormalForces::tread_flange_by_angle`]: both Eq. 12 points of
+    /// the 0.23 mm S1002/UIC60 tread jump are tread; a single point on the
+    /// root is flange); `eq12_tread_fn`, `eq12_flange_fn` the paper's F^t,
+    /// F^f themselves (Eq. 12 in a two-point zone, F^n as F^t in single-point
+    /// contact; what the paper's Table 4 and Sect. 7.2 compare); `fx`, `fy` the creep force sum in the track frame (longitudinal,
     /// lateral positive left, N); `wheel_y`, `flange_wheel_y` the real wheel
     /// coordinates of the tread and flange points (m); `qy`, `qz` the lateral
     /// (toward the track centre) and vertical sums of the Eq. 11/12
@@ -927,9 +934,12 @@ impl ForceElement for KecCreepForce {
             let y = -st.multipliers[2 * k] + f_track.y;
             let q = -st.multipliers[2 * k + 1] + f_track.z;
             shifting += y;
+            let (tread_fn, flange_fn) = w.tread_flange_by_angle();
             let o = &mut out[n * k..n * k + n];
             o.copy_from_slice(&[
                 w.resultant,
+                tread_fn,
+                flange_fn,
                 w.tread,
                 w.flange,
                 fx,
@@ -954,10 +964,12 @@ impl ForceElement for KecCreepForce {
 
 /// Per-wheel outputs of [`KecCreepForce`] (names and units; the same names
 /// as `contact-elastic`'s, so runs compare column by column).
-const OUTPUT_FIELDS: [(&str, &str); 15] = [
+const OUTPUT_FIELDS: [(&str, &str); 17] = [
     ("fn", "N"),
     ("tread_fn", "N"),
     ("flange_fn", "N"),
+    ("eq12_tread_fn", "N"),
+    ("eq12_flange_fn", "N"),
     ("fx", "N"),
     ("fy", "N"),
     ("wheel_y", "m"),

@@ -147,6 +147,10 @@ impl WheelsetReaction {
     }
 }
 
+/// Smallest contact angle from the vertical of a flange (root or flank)
+/// contact, rad (15 deg; the class boundary `contact-elastic` uses too).
+pub const ROOT_CONTACT_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
+
 /// The normal forces on one wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelNormalForces {
@@ -203,6 +207,34 @@ impl WheelNormalForces {
     /// Roll torque of the resultant F^n at its point, N m.
     pub fn resultant_torque(&self) -> f64 {
         self.resultant * cross(&self.resultant_point.position, &self.resultant_point.normal)
+    }
+
+    /// The applied forces (F^t, F^f of Eq. 12, or F^n in single-point
+    /// contact) classed by their point's contact angle from the vertical:
+    /// `(tread, flange)` with tread below [`ROOT_CONTACT_ANGLE`] (15 deg) and
+    /// flange from it (root and flank), N. Eq. 12 names its points by the
+    /// side of the jump (tread side, flange side); a jump on the tread (the
+    /// 0.23 mm one of S1002/UIC60) has both on the tread, and a single point
+    /// on the flange root is flange contact.
+    pub fn tread_flange_by_angle(&self) -> (f64, f64) {
+        let mut out = (0.0, 0.0);
+        let points: &[(f64, &RealPoint)] = if self.two_point {
+            &[
+                (self.tread, &self.tread_point),
+                (self.flange, &self.flange_point),
+            ]
+        } else {
+            &[(self.resultant, &self.resultant_point)]
+        };
+        for &(f, p) in points {
+            // The normal is (y, z) in the wheelset-intermediate frame.
+            if p.normal.x.abs().atan2(p.normal.y) < ROOT_CONTACT_ANGLE {
+                out.0 += f;
+            } else {
+                out.1 += f;
+            }
+        }
+        out
     }
 
     /// Vector sum of the applied forces (wheelset-intermediate frame), N.
@@ -514,6 +546,39 @@ impl KecWheelset {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Forces with the tread-side point's normal at `a_t` and the flange-side
+    /// point's at `a_f` from the vertical (degrees, leaning to +y).
+    fn wheel(two_point: bool, a_t: f64, a_f: f64) -> WheelNormalForces {
+        let mut w = WheelNormalForces::empty(Side::Right);
+        let n = |deg: f64| Vector2::new(deg.to_radians().sin(), deg.to_radians().cos());
+        w.two_point = two_point;
+        w.resultant = 10.0;
+        (w.tread, w.flange) = if two_point { (7.0, 3.0) } else { (10.0, 0.0) };
+        w.tread_point.normal = n(a_t);
+        w.flange_point.normal = n(a_f);
+        w.resultant_point.normal = n(if two_point { 0.5 * (a_t + a_f) } else { a_t });
+        w
+    }
+
+    #[test]
+    fn points_are_classed_by_contact_angle() {
+        // The 0.23 mm tread jump: both Eq. 12 points on the tread.
+        assert_eq!(wheel(true, 1.5, 3.0).tread_flange_by_angle(), (10.0, 0.0));
+        // Tread and root: Eq. 12's names agree with the classes.
+        assert_eq!(wheel(true, 8.0, 35.0).tread_flange_by_angle(), (7.0, 3.0));
+        // Root and flank (both sides of the root jump on the flange).
+        assert_eq!(wheel(true, 20.0, 70.0).tread_flange_by_angle(), (0.0, 10.0));
+        // One point: tread below 15 deg, flange from it, on either side.
+        assert_eq!(
+            wheel(false, 14.9, 14.9).tread_flange_by_angle(),
+            (10.0, 0.0)
+        );
+        assert_eq!(
+            wheel(false, -40.0, -40.0).tread_flange_by_angle(),
+            (0.0, 10.0)
+        );
+    }
 
     fn unit(angle: f64) -> Vector2<f64> {
         Vector2::new(angle.sin(), angle.cos())

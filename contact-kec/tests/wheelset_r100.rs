@@ -169,9 +169,9 @@ fn wheelset_r100_settles_in_two_point_contact_on_the_outer_wheel() {
     let res = run(5.0, false);
     let ts = &res.series;
     let y = mean_last(ts, &ts.coordinate("wheelset.y").unwrap(), 1.0);
-    let ff = mean_last(ts, &ts.output("creep.right.flange_fn").unwrap(), 1.0);
-    let ft = mean_last(ts, &ts.output("creep.right.tread_fn").unwrap(), 1.0);
-    let fl = mean_last(ts, &ts.output("creep.left.flange_fn").unwrap(), 1.0);
+    let ff = mean_last(ts, &ts.output("creep.right.eq12_flange_fn").unwrap(), 1.0);
+    let ft = mean_last(ts, &ts.output("creep.right.eq12_tread_fn").unwrap(), 1.0);
+    let fl = mean_last(ts, &ts.output("creep.left.eq12_flange_fn").unwrap(), 1.0);
     let merr = mean_last(ts, &ts.output("creep.moment_error").unwrap(), 1.0);
     eprintln!(
         "R100 (last 1 s of 5 s): y = {:.3} mm, right tread {:.3} kN, flange {:.3} kN, left flange {:.3} kN, moment error {:.3} %",

@@ -66,11 +66,12 @@ impl CaseResult {
         self.value(|s| s.body(body).map(|b| b.yaw * 1e3))
     }
 
-    /// Tread and flange normal force of a wheel, kN.
+    /// The paper's tread and flange normal forces F^t, F^f of a wheel (Eq.
+    /// 12 for the KEC, the patches by contact angle for elastic contact), kN.
     pub fn tread_flange_kn(&self, wheelset: &str, side: Side) -> (f64, f64) {
         (
-            self.value(|s| s.wheel(wheelset, side).map(|w| w.tread_normal * 1e-3)),
-            self.value(|s| s.wheel(wheelset, side).map(|w| w.flange_normal * 1e-3)),
+            self.value(|s| s.wheel(wheelset, side).map(|w| w.eq12_tread_normal * 1e-3)),
+            self.value(|s| s.wheel(wheelset, side).map(|w| w.eq12_flange_normal * 1e-3)),
         )
     }
 
@@ -442,6 +443,8 @@ mod tests {
             normal: tread + flange,
             tread_normal: tread,
             flange_normal: flange,
+            eq12_tread_normal: tread,
+            eq12_flange_normal: flange,
             fx: 0.0,
             fy: 0.0,
             wheel_y: 0.0,

@@ -14,10 +14,10 @@ fn wheelset_r100_kec_reaches_stationary_two_point_contact() {
     let right = s.wheel("wheelset", Side::Right).unwrap();
     let left = s.wheel("wheelset", Side::Left).unwrap();
     let (ft, ff, fn_r, lf) = (
-        right.tread_normal * 1e-3,
-        right.flange_normal * 1e-3,
+        right.eq12_tread_normal * 1e-3,
+        right.eq12_flange_normal * 1e-3,
         right.normal * 1e-3,
-        left.flange_normal * 1e-3,
+        left.eq12_flange_normal * 1e-3,
     );
     eprintln!(
         "wheelset R100 KEC: y = {y:.3} mm (paper {}), right F^t {ft:.3} F^f {ff:.3} F^n {fn_r:.3} kN (paper {} / {} / {})",

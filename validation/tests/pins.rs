@@ -35,7 +35,7 @@ fn bogie_r1000_kec_stationary_state_is_pinned() {
     let front_right = r.summary.wheel("front_wheelset", Side::Right).unwrap();
     close(
         "front right tread F^t (kN)",
-        front_right.tread_normal * 1e-3,
+        front_right.eq12_tread_normal * 1e-3,
         9.63771,
     );
     assert_eq!(r.summary.stats.steps, 16006, "step count changed");
@@ -49,7 +49,7 @@ fn wheelset_r100_kec_stationary_state_is_pinned() {
     close("yaw (mrad)", b.yaw * 1e3, 0.06198);
     close("z-bar (mm)", b.z * 1e3, 0.106668);
     let w = r.summary.wheel("wheelset", Side::Right).unwrap();
-    close("right F^t (kN)", w.tread_normal * 1e-3, 8.216338);
-    close("right F^f (kN)", w.flange_normal * 1e-3, 1.10488);
+    close("right F^t (kN)", w.eq12_tread_normal * 1e-3, 8.216338);
+    close("right F^f (kN)", w.eq12_flange_normal * 1e-3, 1.10488);
     assert_eq!(r.summary.stats.steps, 24014, "step count changed");
 }

@@ -35,13 +35,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ws = s.body("wheelset").ok_or("no wheelset in the summary")?;
     let right = s.wheel("wheelset", Side::Right).ok_or("no right wheel")?;
     println!(
-        "after {:.1} s: y = {:.3} mm, z-bar = {:.3} mm, yaw = {:.3} mrad; right wheel tread {:.2} kN, flange {:.2} kN, Y/Q max {:.2} (Nadal {:.2})",
+        "after {:.1} s: y = {:.3} mm, z-bar = {:.3} mm, yaw = {:.3} mrad; right wheel F^t {:.2} kN, F^f {:.2} kN (Eq. 12), Y/Q max {:.2} (Nadal {:.2})",
         s.simulated,
         ws.y * 1e3,
         ws.z * 1e3,
         ws.yaw * 1e3,
-        right.tread_normal * 1e-3,
-        right.flange_normal * 1e-3,
+        right.eq12_tread_normal * 1e-3,
+        right.eq12_flange_normal * 1e-3,
         right.y_over_q_max,
         s.nadal_limit
     );

@@ -80,10 +80,18 @@ pub struct WheelSummary {
     pub side: Side,
     /// Resultant normal force, N.
     pub normal: f64,
-    /// Normal force at the tread, N.
+    /// Normal force on the tread (contact angle below 15 deg), N.
     pub tread_normal: f64,
-    /// Normal force at the flange, N.
+    /// Normal force on the flange (root and flank, contact angle from
+    /// 15 deg), N.
     pub flange_normal: f64,
+    /// The paper's Eq. 12 tread force F^t, N: the KEC's force at the
+    /// tread-side point of a two-point zone (F^n in single-point contact,
+    /// wherever the point is); for elastic contact the same as
+    /// `tread_normal`.
+    pub eq12_tread_normal: f64,
+    /// The paper's Eq. 12 flange force F^f, N (elastic: `flange_normal`).
+    pub eq12_flange_normal: f64,
     /// Longitudinal creep force, track frame, N.
     pub fx: f64,
     /// Lateral creep force, track frame, N.
@@ -234,6 +242,8 @@ impl RunSummary {
                     normal: reduce(o("fn")),
                     tread_normal: reduce(o("tread_fn")),
                     flange_normal: reduce(o("flange_fn")),
+                    eq12_tread_normal: reduce(o("eq12_tread_fn").or_else(|| o("tread_fn"))),
+                    eq12_flange_normal: reduce(o("eq12_flange_fn").or_else(|| o("flange_fn"))),
                     fx: reduce(o("fx")),
                     fy: reduce(o("fy")),
                     wheel_y: reduce(o("wheel_y")),
