@@ -138,7 +138,7 @@ pub struct ContactPatch {
     pub side: Side,
     /// Geometry at the point of maximum interpenetration.
     pub geometry: ContactGeometry,
-    /// Penetration rate, m/s (positive: approaching).
+    /// Rate of the effective penetration, m/s (positive: approaching).
     pub penetration_rate: f64,
     /// Normal force (paper Eq. 14), N.
     pub normal_force: f64,
@@ -333,9 +333,9 @@ impl ElasticWheelsetContact {
         let mut k = 0;
         for side in Side::BOTH {
             let zones = *res.zones.side(side);
-            for z in zones.touching() {
+            for z in zones.carrying() {
                 if self.settings.creep.merge_connected
-                    && zones.touching().any(|o| {
+                    && zones.carrying().any(|o| {
                         o.penetration > z.penetration
                             && self
                                 .search
@@ -368,11 +368,18 @@ impl ElasticWheelsetContact {
         let n = z.normal;
         let w = &motion.angular_velocity;
         let v_deep = motion.velocity + w.cross(&(z.wheel_point - c));
-        let rate = -n.dot(&v_deep);
+        // Rate of the effective penetration: the zone's minus the saddle's
+        // (each the approach of the wheel's material point along its normal).
+        let mut rate = -n.dot(&v_deep);
+        if let Some(s) = &z.saddle {
+            let v_s = motion.velocity + w.cross(&(s.wheel_point - c));
+            rate += s.normal.dot(&v_s);
+        }
         let (fn_, dfd, _) = self
             .settings
             .normal
-            .force_and_derivatives(z.penetration, rate);
+            .force_and_derivatives(z.effective_penetration, rate);
+        let deff = z.effective_dpen();
         let frame = ContactFrame::from_normal_and_rolling(&n, &Vector3::x())?;
         let v_c = motion.velocity + w.cross(&(z.wheel_point - c));
         let creepages = Creepages::from_relative_motion_unchecked(&v_c, w, &frame, speed);
@@ -402,8 +409,8 @@ impl ElasticWheelsetContact {
             geometry: *z,
             penetration_rate: rate,
             normal_force: fn_,
-            dfn_dz: dfd * z.dpen_dz,
-            dfn_droll: dfd * z.dpen_droll,
+            dfn_dz: dfd * deff[1],
+            dfn_droll: dfd * deff[2],
             hertz,
             frame,
             speed,
@@ -415,12 +422,46 @@ impl ElasticWheelsetContact {
     }
 }
 
+/// Where on the wheel a patch is, by its contact angle (from the track
+/// vertical, positive toward the flange: [`ContactGeometry::angle`]). A
+/// label for outputs only; it does not enter the forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PatchClass {
+    /// Contact angle below [`PatchClass::ROOT_ANGLE`] (15 deg): the tread,
+    /// including a second tread zone of a centred wheelset.
+    Tread,
+    /// From 15 deg to below [`PatchClass::FLANK_ANGLE`] (60 deg): the flange root.
+    Root,
+    /// 60 deg and above: the flange flank (S1002: 70 deg).
+    Flank,
+}
+
+impl PatchClass {
+    /// Smallest contact angle of a flange-root patch, rad (15 deg).
+    pub const ROOT_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
+    /// Smallest contact angle of a flank patch, rad (60 deg).
+    pub const FLANK_ANGLE: f64 = 60.0 * std::f64::consts::PI / 180.0;
+
+    /// The class of a patch with contact angle `angle` (rad).
+    pub fn of(angle: f64) -> Self {
+        if angle < Self::ROOT_ANGLE {
+            Self::Tread
+        } else if angle < Self::FLANK_ANGLE {
+            Self::Root
+        } else {
+            Self::Flank
+        }
+    }
+}
+
 const OUTPUT_SLOTS: usize = 2;
 /// Outputs shared with the KEC contact (same names, so runs compare column
-/// by column): per wheel `fn` total normal force, `tread_fn` (the patch
-/// furthest to the field side), `flange_fn` (all other patches), `fx`, `fy`
-/// creep force sum (track axes), `wheel_y`, `flange_wheel_y` wheel profile
-/// coordinates, `qy` total lateral force of the rail on the wheel toward the
+/// by column): per wheel `fn` total normal force, `tread_fn` (patches with
+/// a contact angle below 15 deg, [`PatchClass`]), `flange_fn` (15 deg and
+/// above: flange root and flank), `fx`, `fy` creep force sum (track axes),
+/// `wheel_y` (the most loaded tread patch, or the most loaded patch without
+/// one), `flange_wheel_y` (the most loaded flange patch, or `wheel_y`) wheel
+/// profile coordinates, `qy` total lateral force of the rail on the wheel toward the
 /// track centre, `qz` vertical, `y`, `q` the same total force in the track
 /// frame (lateral positive left, vertical up: the force the dynamics apply),
 /// `y_over_q` (Y/Q, Y toward the track centre), `tgamma` wear number. Per
@@ -502,6 +543,7 @@ impl ForceElement for ElasticWheelsetContact {
     /// `contact_evaluations` (element calls), `coarse_scans`,
     /// `surface_evaluations`, `newton_iterations` (our analogue of the
     /// paper's Table 5 "contact constraints evaluations"), `newton_failures`,
+    /// `saddle_searches`, `saddle_failures` (search module docs, "Persistence"),
     /// `patches`.
     fn work_counters(&self) -> Vec<(&'static str, u64)> {
         let c = self.counters();
@@ -511,6 +553,8 @@ impl ForceElement for ElasticWheelsetContact {
             ("surface_evaluations", c.search.surface_evaluations),
             ("newton_iterations", c.search.newton_iterations),
             ("newton_failures", c.search.newton_failures),
+            ("saddle_searches", c.search.saddle_searches),
+            ("saddle_failures", c.search.saddle_failures),
             ("patches", c.patches),
         ]
     }
@@ -527,6 +571,8 @@ impl ForceElement for ElasticWheelsetContact {
         for side in ["left", "right"] {
             v.push(OutputName::new(format!("{side}_fn"), "N"));
             v.push(OutputName::new(format!("{side}_patches"), "-"));
+            v.push(OutputName::new(format!("{side}_root_fn"), "N"));
+            v.push(OutputName::new(format!("{side}_flank_fn"), "N"));
             for k in 0..OUTPUT_SLOTS {
                 for (f, u) in SLOT_FIELDS {
                     v.push(OutputName::new(format!("{side}_p{k}_{f}"), u));
@@ -537,24 +583,26 @@ impl ForceElement for ElasticWheelsetContact {
     }
 
     /// Outputs of the last evaluated state (the engine evaluates the state
-    /// before asking): per wheel the total normal force and the number of
-    /// patches, then for the first two patches (tread first) normal force,
-    /// penetration, wheel profile coordinate, longitudinal offset from the
-    /// axle plane and contact angle (zeros for a missing patch).
+    /// before asking): the common fields (`COMMON_FIELDS`), then per wheel
+    /// the total normal force, the number of patches, the flange-root and
+    /// flank normal forces (`root_fn`, `flank_fn`: contact angle 15-60 deg
+    /// and from 60 deg, [`PatchClass`]; `flange_fn` is their sum), then for
+    /// the first two patches (field side first) normal force, effective
+    /// penetration (the one the force uses, [`ContactGeometry::effective_penetration`]),
+    /// wheel profile coordinate, longitudinal offset from the axle plane and
+    /// contact angle (zeros for a missing patch).
     fn outputs_in_place(&self, _ctx: &ForceContext, out: &mut [f64]) {
         let mut i = 0;
         let mut shifting = 0.0;
         for side in Side::BOTH {
-            // The tread patch is the one furthest to the field side (largest
-            // wheel profile coordinate); every other patch counts as flange.
-            let tread = self
-                .last
-                .side_patches(side)
-                .max_by(|a, b| a.geometry.wheel_y.total_cmp(&b.geometry.wheel_y));
+            // Labels by contact angle (`PatchClass`); `wheel_y` is the
+            // most loaded tread patch's (or the most loaded patch's without
+            // tread contact), `flange_wheel_y` the most loaded flange patch's.
             let (mut fn_sum, mut flange_fn, mut tgamma) = (0.0, 0.0, 0.0);
             let mut creep = Vector3::zeros();
             let mut total = Vector3::zeros();
-            let mut flange_y = f64::NAN;
+            let (mut tread_y, mut tread_max) = (f64::NAN, f64::NEG_INFINITY);
+            let (mut flange_y, mut flange_max) = (f64::NAN, f64::NEG_INFINITY);
             for p in self.last.side_patches(side) {
                 fn_sum += p.normal_force;
                 let (f, _) = p.tangential.to_common_frame(&p.frame);
@@ -563,12 +611,20 @@ impl ForceElement for ElasticWheelsetContact {
                 tgamma += (p.tangential.fx * p.creepages.longitudinal
                     + p.tangential.fy * p.creepages.lateral)
                     .abs();
-                if tread.is_some_and(|t| !std::ptr::eq(t, p)) {
+                if PatchClass::of(p.geometry.angle) == PatchClass::Tread {
+                    if p.normal_force > tread_max {
+                        (tread_y, tread_max) = (p.geometry.wheel_y, p.normal_force);
+                    }
+                } else {
                     flange_fn += p.normal_force;
-                    flange_y = p.geometry.wheel_y;
+                    if p.normal_force > flange_max {
+                        (flange_y, flange_max) = (p.geometry.wheel_y, p.normal_force);
+                    }
                 }
             }
-            let tread_y = tread.map_or(f64::NAN, |t| t.geometry.wheel_y);
+            if tread_y.is_nan() {
+                tread_y = flange_y;
+            }
             let inward = if side == Side::Left { -1.0 } else { 1.0 };
             let (qy, qz) = (inward * total.y, total.z);
             shifting += total.y;
@@ -595,7 +651,16 @@ impl ForceElement for ElasticWheelsetContact {
         for side in Side::BOTH {
             out[i] = self.last.side_normal_force(side);
             out[i + 1] = self.last.side_patches(side).count() as f64;
-            i += 2;
+            let class_fn = |c: PatchClass| -> f64 {
+                self.last
+                    .side_patches(side)
+                    .filter(|p| PatchClass::of(p.geometry.angle) == c)
+                    .map(|p| p.normal_force)
+                    .sum()
+            };
+            out[i + 2] = class_fn(PatchClass::Root);
+            out[i + 3] = class_fn(PatchClass::Flank);
+            i += 4;
             let mut it = self.last.side_patches(side);
             for _ in 0..OUTPUT_SLOTS {
                 match it.next() {
@@ -603,7 +668,7 @@ impl ForceElement for ElasticWheelsetContact {
                         let g = &p.geometry;
                         out[i..i + 5].copy_from_slice(&[
                             p.normal_force,
-                            g.penetration,
+                            g.effective_penetration,
                             g.wheel_y,
                             g.longitudinal_offset,
                             g.angle,

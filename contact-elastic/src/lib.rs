@@ -80,7 +80,7 @@ pub mod search;
 
 pub use element::{
     ContactPatch, CreepSettings, ElasticContactSettings, ElasticCounters, ElasticWheelsetContact,
-    WheelsetContactForces, WheelsetMotion,
+    PatchClass, WheelsetContactForces, WheelsetMotion,
 };
 pub use error::ElasticError;
 pub use geometry::{ElasticGeometry, WheelsetPose3d};
@@ -90,6 +90,6 @@ pub use prescribed::{
     PrescribedSettings, VerticalSpec, WheelTotals,
 };
 pub use search::{
-    ContactGeometry, ContactSearch, MAX_ZONES, SearchCounters, SearchSettings, SideZones,
+    ContactGeometry, ContactSearch, MAX_ZONES, Saddle, SearchCounters, SearchSettings, SideZones,
     WheelsetZones,
 };

@@ -207,6 +207,63 @@ pub struct ContactGeometry {
     pub dpen_dyaw: f64,
     /// Newton iterations spent on this zone in this search.
     pub newton_iterations: u32,
+    /// Penetration that carries the normal force, m: the zone's persistence
+    /// (module docs, "Persistence: zones minus saddles"). The deepest zone of
+    /// a wheel, and any zone whose merge saddle is separated, keep
+    /// `penetration`; every other zone has `penetration -
+    /// saddle.penetration`. Equal to `penetration` when `saddle` is `None`.
+    pub effective_penetration: f64,
+    /// The saddle of the gap between this zone and the deeper zone it merges
+    /// into, when it is subtracted (saddle penetration > 0).
+    pub saddle: Option<Saddle>,
+}
+
+impl ContactGeometry {
+    /// Pose derivatives of [`Self::effective_penetration`]: `[d/dy, d/dz,
+    /// d/droll, d/dyaw]` (m/m, m/rad), the zone's minus the saddle's (the
+    /// envelope theorem holds at both stationary points).
+    pub fn effective_dpen(&self) -> [f64; 4] {
+        let z = [self.dpen_dy, self.dpen_dz, self.dpen_droll, self.dpen_dyaw];
+        match &self.saddle {
+            Some(s) => [
+                z[0] - s.dpen_dy,
+                z[1] - s.dpen_dz,
+                z[2] - s.dpen_droll,
+                z[3] - s.dpen_dyaw,
+            ],
+            None => z,
+        }
+    }
+}
+
+/// The saddle of the gap between two zones of one wheel: the local minimum
+/// of the penetration `D(u)` (maximised over theta and the rail point at a
+/// fixed wheel profile coordinate `u`) between two local maxima (module docs,
+/// "Persistence: zones minus saddles"). Track frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saddle {
+    /// Wheel lateral surface parameter, m.
+    pub wheel_y: f64,
+    /// Wheel angular surface parameter, rad.
+    pub theta: f64,
+    /// Rail lateral surface parameter, m.
+    pub rail_y: f64,
+    /// Penetration at the saddle, m (positive: the two zones' overlaps are connected).
+    pub penetration: f64,
+    /// Wheel point at the saddle, track frame, m.
+    pub wheel_point: Vector3<f64>,
+    /// Unit rail normal at the saddle, out of the rail, track frame.
+    pub normal: Vector3<f64>,
+    /// d(penetration)/dy at the saddle (envelope theorem), m/m.
+    pub dpen_dy: f64,
+    /// d(penetration)/dz, m/m.
+    pub dpen_dz: f64,
+    /// d(penetration)/d(roll), m/rad.
+    pub dpen_droll: f64,
+    /// d(penetration)/d(yaw), m/rad.
+    pub dpen_dyaw: f64,
+    /// Iterations of the saddle refinement (each one [`ContactSearch`] inner solve).
+    pub iterations: u32,
 }
 
 impl Default for ContactGeometry {
@@ -231,6 +288,8 @@ impl Default for ContactGeometry {
             dpen_droll: 0.0,
             dpen_dyaw: 0.0,
             newton_iterations: 0,
+            effective_penetration: f64::NEG_INFINITY,
+            saddle: None,
         }
     }
 }
@@ -257,6 +316,14 @@ impl SideZones {
     /// Number of zones in contact.
     pub fn touching_count(&self) -> usize {
         self.touching().count()
+    }
+
+    /// Zones that carry force: effective penetration > 0 (module docs,
+    /// "Persistence: zones minus saddles"). A touching zone whose overlap is
+    /// connected to a deeper zone's through a saddle at least as deep as the
+    /// zone itself carries none.
+    pub fn carrying(&self) -> impl Iterator<Item = &ContactGeometry> {
+        self.all().iter().filter(|z| z.effective_penetration > 0.0)
     }
 
     /// The zone of largest penetration, if any zone is tracked.
@@ -319,6 +386,10 @@ pub struct SearchCounters {
     pub newton_iterations: u64,
     /// Zones whose Newton iteration failed (each triggers a rescan).
     pub newton_failures: u64,
+    /// Saddle refinements (one per pair of neighbouring touching zones).
+    pub saddle_searches: u64,
+    /// Saddle refinements that failed (the zone then keeps its full penetration).
+    pub saddle_failures: u64,
 }
 
 /// Hints and the rail slope carried from one scan sample to the next.
@@ -485,7 +556,198 @@ impl ContactSearch {
         } else {
             self.since_scan += 1;
         }
+        for side in Side::BOTH {
+            self.persistence(side, &frame, rails, out.side_mut(side));
+        }
         Ok(())
+    }
+
+    /// Effective penetrations of one wheel's zones (module docs,
+    /// "Persistence: zones minus saddles"): the saddle between each pair of
+    /// neighbouring touching zones is refined ([`Self::saddle`]); each zone
+    /// is then lowered by the saddle at which it merges into a deeper zone
+    /// (the higher of the lowest saddles on the way to the nearest deeper
+    /// zone on either side), if that saddle's penetration is positive.
+    fn persistence(
+        &mut self,
+        side: Side,
+        frame: &PoseFrame,
+        rails: &RailIrregularitySample,
+        zones: &mut SideZones,
+    ) {
+        let n = zones.len;
+        zones.zones[..n].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
+        for z in zones.zones[..n].iter_mut() {
+            z.effective_penetration = z.penetration;
+            z.saddle = None;
+        }
+        if n < 2 {
+            return;
+        }
+        // saddles[i]: between zones i and i + 1 (None: not both touching,
+        // so the saddle is below zero and the two are independent).
+        let mut saddles: [Option<Saddle>; MAX_ZONES] = [None; MAX_ZONES];
+        for i in 0..n - 1 {
+            let (a, b) = (zones.zones[i], zones.zones[i + 1]);
+            if a.penetration > 0.0 && b.penetration > 0.0 {
+                self.counters.saddle_searches += 1;
+                saddles[i] = self.saddle(side, frame, rails, &a, &b);
+                if saddles[i].is_none() {
+                    self.counters.saddle_failures += 1;
+                }
+            }
+        }
+        // "Deeper": larger penetration, ties to the lower index, so that
+        // exactly one zone (the deepest) has no deeper zone.
+        let deeper = |j: usize, i: usize, z: &SideZones| {
+            let (pj, pi) = (z.zones[j].penetration, z.zones[i].penetration);
+            pj > pi || (pj == pi && j < i)
+        };
+        for i in 0..n {
+            let mut merge: Option<Saddle> = None;
+            // Toward the tread (lower index): the lowest saddle up to the
+            // first deeper zone.
+            let mut low: Option<Saddle> = None;
+            let mut open = true;
+            for j in (0..i).rev() {
+                match saddles[j] {
+                    Some(s) if open => {
+                        if low.is_none_or(|l| s.penetration < l.penetration) {
+                            low = Some(s);
+                        }
+                    }
+                    _ => open = false,
+                }
+                if deeper(j, i, zones) {
+                    if open {
+                        merge = low;
+                    }
+                    break;
+                }
+            }
+            let (mut low, mut open) = (None::<Saddle>, true);
+            for j in i + 1..n {
+                match saddles[j - 1] {
+                    Some(s) if open => {
+                        if low.is_none_or(|l| s.penetration < l.penetration) {
+                            low = Some(s);
+                        }
+                    }
+                    _ => open = false,
+                }
+                if deeper(j, i, zones) {
+                    if open
+                        && let Some(l) = low
+                        && merge.is_none_or(|m| l.penetration > m.penetration)
+                    {
+                        merge = Some(l);
+                    }
+                    break;
+                }
+            }
+            if let Some(s) = merge
+                && s.penetration > 0.0
+            {
+                let z = &mut zones.zones[i];
+                z.effective_penetration = z.penetration - s.penetration;
+                z.saddle = Some(s);
+            }
+        }
+    }
+
+    /// The saddle between zones `a` (larger `wheel_y`) and `b` of one wheel:
+    /// the minimum of `D(u)` on `(b.wheel_y, a.wheel_y)`, where `phi = -dD/du`
+    /// ([`Self::at_u`]) falls through zero. Safeguarded Newton on `phi` with
+    /// the bracket `phi(lo) > 0 > phi(hi)` (both ends are maxima of D),
+    /// bisection when the Newton step leaves it or points to a maximum, and
+    /// the step halved back toward the last solved point where the inner
+    /// solve fails. `None` when no point of the interval solves.
+    fn saddle(
+        &mut self,
+        side: Side,
+        frame: &PoseFrame,
+        rails: &RailIrregularitySample,
+        a: &ContactGeometry,
+        b: &ContactGeometry,
+    ) -> Option<Saddle> {
+        let tol = self.settings.newton_tolerance;
+        let (mut lo, mut hi) = (b.wheel_y, a.wheel_y);
+        if hi - lo <= tol {
+            return None;
+        }
+        // Start at the middle, the surface parameters interpolated; if that
+        // does not solve, at the quarter points from the nearer zone.
+        let mut start = None;
+        let mut hints = (0, 0);
+        for (f, from) in [(0.5, None), (0.25, Some(b)), (0.75, Some(a))] {
+            let u = lo + f * (hi - lo);
+            let (th0, v0) = match from {
+                None => (
+                    b.theta + f * (a.theta - b.theta),
+                    b.rail_y + f * (a.rail_y - b.rail_y),
+                ),
+                Some(z) => (z.theta, z.rail_y),
+            };
+            hints = (
+                self.geometry.wheel().locate(u),
+                self.geometry.rail().locate(v0),
+            );
+            if let Some(x) = self.at_u(side, frame, rails, u, th0, v0, &mut hints) {
+                start = Some((u, x));
+                break;
+            }
+        }
+        let (mut u, (mut th, mut v, mut w, mut r, mut phi, mut dphi)) = start?;
+        let max_it = self.settings.max_newton_iterations * 3;
+        for it in 1..=max_it {
+            if phi > 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            let newton = u - phi / dphi;
+            let un = if dphi < 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if phi == 0.0 || (un - u).abs() <= tol || hi - lo <= tol || it == max_it {
+                let g = finish(side, frame, u, th, v, &w, &r, it);
+                return Some(Saddle {
+                    wheel_y: u,
+                    theta: th,
+                    rail_y: v,
+                    penetration: g.penetration,
+                    wheel_point: g.wheel_point,
+                    normal: g.normal,
+                    dpen_dy: g.dpen_dy,
+                    dpen_dz: g.dpen_dz,
+                    dpen_droll: g.dpen_droll,
+                    dpen_dyaw: g.dpen_dyaw,
+                    iterations: it,
+                });
+            }
+            let mut trial = un;
+            loop {
+                if let Some(x) = self.at_u(side, frame, rails, trial, th, v, &mut hints) {
+                    u = trial;
+                    (th, v, w, r, phi, dphi) = x;
+                    break;
+                }
+                // Shrink the bracket past the failed point (it is on the
+                // side of the step) and back off toward the solved one.
+                if trial > u {
+                    hi = hi.min(trial);
+                } else {
+                    lo = lo.max(trial);
+                }
+                trial = u + 0.5 * (trial - u);
+                if (trial - u).abs() <= tol {
+                    return None;
+                }
+            }
+        }
+        None
     }
 
     /// Cold search: forgets the warm start, then [`Self::search_in_place`].
@@ -1053,6 +1315,8 @@ fn finish(
         dpen_droll: -n.dot(&frame.roll_axis.cross(&arm)),
         dpen_dyaw: -n.dot(&Vector3::z().cross(&arm)),
         newton_iterations: it,
+        effective_penetration: pen,
+        saddle: None,
     }
 }
 
