@@ -367,14 +367,10 @@ impl ElasticWheelsetContact {
     ) -> Result<ContactPatch, ElasticError> {
         let n = z.normal;
         let w = &motion.angular_velocity;
-        let v_deep = motion.velocity + w.cross(&(z.wheel_point - c));
-        // Rate of the effective penetration: the zone's minus the saddle's
-        // (each the approach of the wheel's material point along its normal).
-        let mut rate = -n.dot(&v_deep);
-        if let Some(s) = &z.saddle {
-            let v_s = motion.velocity + w.cross(&(s.wheel_point - c));
-            rate += s.normal.dot(&v_s);
-        }
+        // Rate of the effective penetration: of the zone's and the saddles'
+        // depths it is made of (each the approach of the wheel's material
+        // point along its normal).
+        let rate = z.effective.rate(c, &motion.velocity, w);
         let (fn_, dfd, _) = self
             .settings
             .normal

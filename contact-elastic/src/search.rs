@@ -213,26 +213,132 @@ pub struct ContactGeometry {
     /// `penetration`; every other zone has `penetration -
     /// saddle.penetration`. Equal to `penetration` when `saddle` is `None`.
     pub effective_penetration: f64,
-    /// The saddle of the gap between this zone and the deeper zone it merges
-    /// into, when it is subtracted (saddle penetration > 0).
+    /// The deepest saddle with positive penetration next to this zone, when
+    /// one is subtracted (module docs, "Persistence").
     pub saddle: Option<Saddle>,
+    /// [`Self::effective_penetration`] linearised in the raw depths it is
+    /// made of (the zone's, its neighbours' and the saddles'), for its pose
+    /// derivatives and its rate.
+    pub effective: EffectiveDepth,
+}
+
+/// One raw depth (a zone's or a saddle's) in the linearisation of an
+/// effective penetration: its weight, and the point and normal whose
+/// approach is the raw depth's rate, with its pose derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthTerm {
+    /// d(effective penetration)/d(this raw depth).
+    pub weight: f64,
+    /// Wheel point of the raw depth (zone or saddle), track frame, m.
+    pub wheel_point: Vector3<f64>,
+    /// Unit rail normal there, track frame.
+    pub normal: Vector3<f64>,
+    /// d(raw depth)/d(y, z, roll, yaw).
+    pub dpen: [f64; 4],
+}
+
+impl DepthTerm {
+    fn of_zone(z: &ContactGeometry) -> Self {
+        Self {
+            weight: 1.0,
+            wheel_point: z.wheel_point,
+            normal: z.normal,
+            dpen: [z.dpen_dy, z.dpen_dz, z.dpen_droll, z.dpen_dyaw],
+        }
+    }
+
+    fn of_saddle(s: &Saddle) -> Self {
+        Self {
+            weight: 1.0,
+            wheel_point: s.wheel_point,
+            normal: s.normal,
+            dpen: [s.dpen_dy, s.dpen_dz, s.dpen_droll, s.dpen_dyaw],
+        }
+    }
+
+    fn scaled(&self, w: f64) -> Self {
+        Self {
+            weight: self.weight * w,
+            ..*self
+        }
+    }
+}
+
+/// Most raw depths in one effective penetration (the zone, and per
+/// neighbouring saddle the neighbour and the saddle, plus the zone again).
+pub const MAX_DEPTH_TERMS: usize = 7;
+
+/// An effective penetration's linearisation: `d e = sum_k weight_k d D_k`
+/// over raw depths `D_k` whose rate is the approach `-n_k . v(P_k)` of the
+/// wheel's material point `P_k` along `n_k` (the envelope theorem at each
+/// stationary point).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectiveDepth {
+    terms: [DepthTerm; MAX_DEPTH_TERMS],
+    len: usize,
+}
+
+impl Default for EffectiveDepth {
+    fn default() -> Self {
+        let t = DepthTerm {
+            weight: 0.0,
+            wheel_point: Vector3::zeros(),
+            normal: Vector3::z(),
+            dpen: [0.0; 4],
+        };
+        Self {
+            terms: [t; MAX_DEPTH_TERMS],
+            len: 0,
+        }
+    }
+}
+
+impl EffectiveDepth {
+    fn of_zone(z: &ContactGeometry) -> Self {
+        let mut e = Self::default();
+        e.push(DepthTerm::of_zone(z));
+        e
+    }
+
+    fn push(&mut self, t: DepthTerm) {
+        if t.weight != 0.0 && self.len < MAX_DEPTH_TERMS {
+            self.terms[self.len] = t;
+            self.len += 1;
+        }
+    }
+
+    /// The terms.
+    pub fn terms(&self) -> &[DepthTerm] {
+        &self.terms[..self.len]
+    }
+
+    /// Pose derivatives `[d/dy, d/dz, d/droll, d/dyaw]`.
+    pub fn dpen(&self) -> [f64; 4] {
+        let mut d = [0.0; 4];
+        for t in self.terms() {
+            for (dk, tk) in d.iter_mut().zip(t.dpen) {
+                *dk += t.weight * tk;
+            }
+        }
+        d
+    }
+
+    /// Rate, m/s (positive: approaching), for the wheelset velocity `v` of
+    /// its centre `c` and angular velocity `omega` (track frame).
+    pub fn rate(&self, c: &Vector3<f64>, v: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
+        self.terms()
+            .iter()
+            .map(|t| -t.weight * t.normal.dot(&(v + omega.cross(&(t.wheel_point - c)))))
+            .sum()
+    }
 }
 
 impl ContactGeometry {
     /// Pose derivatives of [`Self::effective_penetration`]: `[d/dy, d/dz,
-    /// d/droll, d/dyaw]` (m/m, m/rad), the zone's minus the saddle's (the
-    /// envelope theorem holds at both stationary points).
+    /// d/droll, d/dyaw]` (m/m, m/rad), from its linearisation (the envelope
+    /// theorem holds at every zone and saddle).
     pub fn effective_dpen(&self) -> [f64; 4] {
-        let z = [self.dpen_dy, self.dpen_dz, self.dpen_droll, self.dpen_dyaw];
-        match &self.saddle {
-            Some(s) => [
-                z[0] - s.dpen_dy,
-                z[1] - s.dpen_dz,
-                z[2] - s.dpen_droll,
-                z[3] - s.dpen_dyaw,
-            ],
-            None => z,
-        }
+        self.effective.dpen()
     }
 }
 
@@ -290,6 +396,7 @@ impl Default for ContactGeometry {
             newton_iterations: 0,
             effective_penetration: f64::NEG_INFINITY,
             saddle: None,
+            effective: EffectiveDepth::default(),
         }
     }
 }
@@ -564,10 +671,10 @@ impl ContactSearch {
 
     /// Effective penetrations of one wheel's zones (module docs,
     /// "Persistence: zones minus saddles"): the saddle between each pair of
-    /// neighbouring touching zones is refined ([`Self::saddle`]); each zone
-    /// is then lowered by the saddle at which it merges into a deeper zone
-    /// (the higher of the lowest saddles on the way to the nearest deeper
-    /// zone on either side), if that saddle's penetration is positive.
+    /// neighbouring touching zones is refined ([`Self::saddle`]); a saddle
+    /// with positive penetration `s` between zones `L` and `R` (heights above
+    /// it `p_L = D_L - s`, `p_R = D_R - s`) is subtracted from both, `L`
+    /// taking the share `p_R / (p_L + p_R)` of `s` and `R` the rest.
     fn persistence(
         &mut self,
         side: Side,
@@ -580,77 +687,57 @@ impl ContactSearch {
         for z in zones.zones[..n].iter_mut() {
             z.effective_penetration = z.penetration;
             z.saddle = None;
+            z.effective = EffectiveDepth::of_zone(z);
         }
         if n < 2 {
             return;
         }
-        // saddles[i]: between zones i and i + 1 (None: not both touching,
-        // so the saddle is below zero and the two are independent).
-        let mut saddles: [Option<Saddle>; MAX_ZONES] = [None; MAX_ZONES];
         for i in 0..n - 1 {
             let (a, b) = (zones.zones[i], zones.zones[i + 1]);
-            if a.penetration > 0.0 && b.penetration > 0.0 {
-                self.counters.saddle_searches += 1;
-                saddles[i] = self.saddle(side, frame, rails, &a, &b);
-                if saddles[i].is_none() {
-                    self.counters.saddle_failures += 1;
-                }
+            if !(a.penetration > 0.0 && b.penetration > 0.0) {
+                continue;
             }
-        }
-        // "Deeper": larger penetration, ties to the lower index, so that
-        // exactly one zone (the deepest) has no deeper zone.
-        let deeper = |j: usize, i: usize, z: &SideZones| {
-            let (pj, pi) = (z.zones[j].penetration, z.zones[i].penetration);
-            pj > pi || (pj == pi && j < i)
-        };
-        for i in 0..n {
-            let mut merge: Option<Saddle> = None;
-            // Toward the tread (lower index): the lowest saddle up to the
-            // first deeper zone.
-            let mut low: Option<Saddle> = None;
-            let mut open = true;
-            for j in (0..i).rev() {
-                match saddles[j] {
-                    Some(s) if open => {
-                        if low.is_none_or(|l| s.penetration < l.penetration) {
-                            low = Some(s);
-                        }
-                    }
-                    _ => open = false,
-                }
-                if deeper(j, i, zones) {
-                    if open {
-                        merge = low;
-                    }
-                    break;
-                }
+            self.counters.saddle_searches += 1;
+            let Some(s) = self.saddle(side, frame, rails, &a, &b) else {
+                self.counters.saddle_failures += 1;
+                continue;
+            };
+            if s.penetration <= 0.0 {
+                continue;
             }
-            let (mut low, mut open) = (None::<Saddle>, true);
-            for j in i + 1..n {
-                match saddles[j - 1] {
-                    Some(s) if open => {
-                        if low.is_none_or(|l| s.penetration < l.penetration) {
-                            low = Some(s);
-                        }
-                    }
-                    _ => open = false,
+            let pa = (a.penetration - s.penetration).max(0.0);
+            let pb = (b.penetration - s.penetration).max(0.0);
+            let sum = pa + pb;
+            // Shares of the saddle and their gradients with respect to
+            // (D_a, D_b, s): phi_a = p_b / (p_a + p_b).
+            let (phi_a, dphi) = if sum > 0.0 {
+                let q = 1.0 / (sum * sum);
+                let dpa = if a.penetration > s.penetration { 1.0 } else { 0.0 };
+                let dpb = if b.penetration > s.penetration { 1.0 } else { 0.0 };
+                // d phi_a = (p_a dp_b - p_b dp_a) / sum^2, dp = dD - ds.
+                let d_da = -pb * dpa * q;
+                let d_db = pa * dpb * q;
+                let d_ds = (-pa * dpb + pb * dpa) * q;
+                (pb / sum, [d_da, d_db, d_ds])
+            } else {
+                (0.5, [0.0; 3])
+            };
+            let ss = s.penetration;
+            let terms_s = DepthTerm::of_saddle(&s);
+            // Zone a: e_a -= phi_a s; d(phi_a s) = phi_a ds + s dphi_a.
+            // Zone b: e_b -= (1 - phi_a) s; d = (1 - phi_a) ds - s dphi_a.
+            let ta = DepthTerm::of_zone(&a);
+            let tb = DepthTerm::of_zone(&b);
+            for (k, sign, share) in [(i, 1.0, phi_a), (i + 1, -1.0, 1.0 - phi_a)] {
+                let z = &mut zones.zones[k];
+                z.effective_penetration -= share * ss;
+                z.effective.push(ta.scaled(-sign * ss * dphi[0]));
+                z.effective.push(tb.scaled(-sign * ss * dphi[1]));
+                z.effective
+                    .push(terms_s.scaled(-share - sign * ss * dphi[2]));
+                if z.saddle.is_none_or(|o| s.penetration > o.penetration) {
+                    z.saddle = Some(s);
                 }
-                if deeper(j, i, zones) {
-                    if open
-                        && let Some(l) = low
-                        && merge.is_none_or(|m| l.penetration > m.penetration)
-                    {
-                        merge = Some(l);
-                    }
-                    break;
-                }
-            }
-            if let Some(s) = merge
-                && s.penetration > 0.0
-            {
-                let z = &mut zones.zones[i];
-                z.effective_penetration = z.penetration - s.penetration;
-                z.saddle = Some(s);
             }
         }
     }
@@ -1317,6 +1404,7 @@ fn finish(
         newton_iterations: it,
         effective_penetration: pen,
         saddle: None,
+        effective: EffectiveDepth::default(),
     }
 }
 
