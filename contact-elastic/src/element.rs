@@ -1,11 +1,14 @@
 //! Contact forces of one wheelset (both wheels) and the engine force element.
 //!
-//! Per contact zone in overlap ([`crate::search`]):
+//! Per contact zone with a positive effective penetration ([`crate::search`],
+//! "Persistence: zones minus saddles"):
 //!
-//! 1. penetration `delta` and its rate `delta_dot = -n . v_w(P)`, with `v_w(P)`
-//!    the velocity of the wheel's material point at the deepest point (the
-//!    rail is fixed to the ground; by the envelope theorem the motion of the
-//!    contact point over the surfaces does not enter);
+//! 1. effective penetration `delta` (the zone's depth less its share of any
+//!    connected saddle) and its rate `delta_dot`, the same combination of
+//!    the approaches `-n . v_w(P)` of the zone's and the saddles' points, with
+//!    `v_w(P)` the velocity of the wheel's material point there (the rail is
+//!    fixed to the ground; by the envelope theorem the motion of the points
+//!    over the surfaces does not enter);
 //! 2. normal force from paper Eq. 14 ([`NormalLaw`]), along the rail normal;
 //! 3. Hertz ellipse for that force from the two surfaces' principal
 //!    curvatures ([`wheel_rail::hertz`]): wheel `cos(gamma)/r` (Meusnier,

@@ -90,6 +90,6 @@ pub use prescribed::{
     PrescribedSettings, VerticalSpec, WheelTotals,
 };
 pub use search::{
-    ContactGeometry, ContactSearch, DepthTerm, EffectiveDepth, MAX_DEPTH_TERMS, MAX_ZONES, Saddle, SearchCounters, SearchSettings, SideZones,
-    WheelsetZones,
+    ContactGeometry, ContactSearch, DepthTerm, EffectiveDepth, MAX_DEPTH_TERMS, MAX_ZONES, Saddle,
+    SearchCounters, SearchSettings, SideZones, WheelsetZones,
 };

@@ -37,7 +37,7 @@
 //! minima, so each gets its own zone.
 //!
 //! Steep stretches: where the local rail slope exceeds 45 deg at either end
-//! of a scan interval and either end's vertical gap is below 1 mm, the
+//! of a scan interval and either end's vertical gap is below 3 mm, the
 //! interval is resampled at [`SearchSettings::steep_scan_step`] (0.1 mm).
 //! The S1002 70 deg flank against the UIC60 gauge corner has a vertical-gap
 //! valley a few tenths of a millimetre wide next to the gauge face, and on
@@ -89,11 +89,61 @@
 //! A test marches the wheelset across the flange jump and compares every
 //! warm-started result with a cold search.
 //!
+//! # Persistence: zones minus saddles
+//!
+//! Each zone is a local maximum of the wheel's penetration `D(u)` along its
+//! lateral parameter `u` (theta and the rail point eliminated, [`ContactSearch`]'s
+//! `at_u`; `phi = -dD/du`). On S1002/UIC60 two neighbouring maxima
+//! (two tread zones, tread and flange root) are separated by a minimum of
+//! `D`, the saddle, that is often itself inside the overlap (0.29 mm deep
+//! between 0.33 mm deep tread and root zones under a coach). When a zone and
+//! its saddle merge (a fold) the zone disappears at a finite penetration;
+//! with one Hertz force `k_h D^1.5` per zone its force (28 kN under a coach,
+//! issue 16) dropped out in one step. So the force does not use the zone's
+//! raw depth but an effective depth ([`ContactGeometry::effective_penetration`]):
+//!
+//! * between every two neighbouring touching zones `L`, `R` the saddle is
+//!   refined: the minimum of `D` on `(u_R, u_L)`, by a safeguarded Newton
+//!   iteration on `phi = 0` with the bracket `phi(lo) > 0 > phi(hi)`
+//!   (bisection when the step leaves it; the same inner solve as a zone);
+//! * a saddle with penetration `s > 0` (the two overlaps connected) is
+//!   subtracted from both zones, shared by their heights above it
+//!   `p_L = D_L - s`, `p_R = D_R - s`: `e_L = D_L - s p_R / (p_L + p_R)`,
+//!   `e_R = D_R - s p_L / (p_L + p_R)`; a saddle with `s <= 0` leaves the
+//!   zones independent (`e = D`).
+//!
+//! A zone that folds into its saddle (`p -> 0`) takes the whole saddle and
+//! its effective depth goes to zero, as it does when a zone is born by a fold
+//! or by first touch; the other zone gets back its full depth. `e_L + e_R =
+//! D_L + D_R - s` at any split. The sum over a connected pair, as in
+//! 0-dimensional persistence (the deeper zone keeps `D`, the other gets
+//! `D - s`), is continuous, but the persistence pairing is not smooth where
+//! the two depths cross: each zone's force then jumps between `F(D)` and
+//! `F(D - s)`, and with the tread and root normals 10 deg apart that was a
+//! 9.8 kN step of the lateral force, on which the coach's elastic-1 run
+//! locked (steps of 1e-8 s at t = 1.78 s). The shared split has no such
+//! switch: the per-zone depths are smooth wherever `p_L + p_R > 0`. The
+//! share becomes ill-conditioned only where both zones and the saddle meet
+//! at once (a flat-topped overlap, where the two zones also coincide in
+//! place); a zone between two connected saddles that folds takes its whole
+//! folding saddle but keeps its share of the other (then `e` is clipped at
+//! zero: a residual step, not seen on the test sweeps).
+//!
+//! Value and derivatives are consistent: the effective depth is linearised
+//! in the raw depths it is made of ([`EffectiveDepth`]: the zone, its
+//! neighbour, the saddle, weights from the split), each of which is a
+//! stationary point of the penetration (zone: maximum, saddle: minimum in
+//! `u`, both stationary in theta and on the rail normal), so by the envelope
+//! theorem its pose derivatives are `-n . dP/dpose` and its rate the
+//! approach `-n . v(P)` of the wheel's material point. This is a
+//! regularisation of the multi-zone Hertz model (docs/assumptions.md).
+//! Tests: contact-elastic/tests/continuity.rs.
+//!
 //! # Counters
 //!
 //! [`SearchCounters`]: searches (one per wheelset evaluation), coarse scans,
-//! surface evaluations (one wheel or rail profile evaluation each) and
-//! Newton iterations. One Newton iteration evaluates the three contact
+//! surface evaluations (one wheel or rail profile evaluation each),
+//! Newton iterations (zones and saddles) and saddle refinements. One Newton iteration evaluates the three contact
 //! conditions of one zone and their Jacobian; this is what the paper's Table
 //! 5 counts as "contact constraints evaluations" for its elastic model.
 
@@ -111,6 +161,14 @@ pub const MAX_ZONES: usize = 4;
 /// normal-scaled gap below which a minimum of the latter is an extra seed, m.
 const STEEP_NEAR_GAP: f64 = 1e-3;
 
+/// Vertical gap at either end of a steep scan interval below which it is
+/// resampled, m. On a flank of slope up to tan(77 deg) = 4.3 the grid point
+/// nearest a touching zone's valley (at most half a 1 mm step away) can have
+/// a vertical gap of 2.2 mm; with 1 mm here the R = 100 m wheelset at 51 mrad
+/// yaw lost an 80 um deep (7.2 kN) flank zone between two poses 1e-8 m
+/// apart, and its run stalled (issue 16).
+const STEEP_RESAMPLE_GAP: f64 = 3e-3;
+
 /// Settings of the contact search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SearchSettings {
@@ -120,7 +178,7 @@ pub struct SearchSettings {
     pub candidate_gap: f64,
     /// Step of the scan on steep stretches, m (default 0.1 mm): a scan
     /// interval with the local rail slope above 45 deg at either end and
-    /// either end's vertical gap below 1 mm is sampled at this step (module
+    /// either end's vertical gap below 3 mm is sampled at this step (module
     /// docs, "steep stretches").
     pub steep_scan_step: f64,
     /// Rescan after this many searches (default 0: every search is a full
@@ -712,8 +770,16 @@ impl ContactSearch {
             // (D_a, D_b, s): phi_a = p_b / (p_a + p_b).
             let (phi_a, dphi) = if sum > 0.0 {
                 let q = 1.0 / (sum * sum);
-                let dpa = if a.penetration > s.penetration { 1.0 } else { 0.0 };
-                let dpb = if b.penetration > s.penetration { 1.0 } else { 0.0 };
+                let dpa = if a.penetration > s.penetration {
+                    1.0
+                } else {
+                    0.0
+                };
+                let dpb = if b.penetration > s.penetration {
+                    1.0
+                } else {
+                    0.0
+                };
                 // d phi_a = (p_a dp_b - p_b dp_a) / sum^2, dp = dD - ds.
                 let d_da = -pb * dpa * q;
                 let d_db = pa * dpb * q;
@@ -967,7 +1033,7 @@ impl ContactSearch {
             if let Some((lp, ls)) = last
                 && n_sub > 1
                 && (ls.abs() > 1.0 || slope.abs() > 1.0)
-                && lp.gap.min(cur.gap) < STEEP_NEAR_GAP
+                && lp.gap.min(cur.gap) < STEEP_RESAMPLE_GAP
             {
                 steep_near = true;
                 st = saved;

@@ -62,7 +62,13 @@ fn totals(r: &WheelsetContactForces, law: NormalLaw, side: Side) -> Totals {
     let z = r.zones.side(side);
     let w = z
         .carrying()
-        .map(|g| g.effective.terms().iter().map(|t| t.weight.abs()).sum::<f64>())
+        .map(|g| {
+            g.effective
+                .terms()
+                .iter()
+                .map(|t| t.weight.abs())
+                .sum::<f64>()
+        })
         .fold(1.0, f64::max);
     let old = z
         .touching()
@@ -211,7 +217,11 @@ fn normal_force_is_continuous_along_pose_sweeps() {
                 lateral_poses(&pair, law, load, yaw, (-9e-3, 9e-3, 3e-6)),
             );
             report(
-                &format!("y sweep (mm), {:.1} kN, yaw {:.0} mrad", load * 1e-3, yaw * 1e3),
+                &format!(
+                    "y sweep (mm), {:.1} kN, yaw {:.0} mrad",
+                    load * 1e-3,
+                    yaw * 1e3
+                ),
                 &r,
             );
             all.push(r);
@@ -424,7 +434,9 @@ fn effective_depth_derivatives_match_finite_differences() {
             }
         }
     }
-    eprintln!("{checked} zones with a saddle checked ({rates} rates), worst derivative error {worst:e}");
+    eprintln!(
+        "{checked} zones with a saddle checked ({rates} rates), worst derivative error {worst:e}"
+    );
     assert!(checked >= 20, "only {checked} zones with a saddle checked");
     assert!(rates >= 20, "only {rates} rates checked");
 }
@@ -473,7 +485,10 @@ fn centred_wheelset_has_no_flange_force() {
                     get(&format!("{side}.tread_fn")),
                     get(&format!("{side}.flange_fn")),
                 );
-                let (root, flank) = (get(&format!("{side}_root_fn")), get(&format!("{side}_flank_fn")));
+                let (root, flank) = (
+                    get(&format!("{side}_root_fn")),
+                    get(&format!("{side}_flank_fn")),
+                );
                 eprintln!(
                     "k_h {:e}, y {:.1} mm, {side}: fn {:.2} kN, tread {:.2}, flange {:.2} (root {:.2}, flank {:.2}), {} patches",
                     law.k_h,

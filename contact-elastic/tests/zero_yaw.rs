@@ -216,11 +216,15 @@ fn resting_wheelset_carries_its_weight() {
         // Independent of the element's force assembly (the equilibrium above
         // solved for its force.z): the Hertz law of Eq. 14 at rest, with
         // Table 3's k_h typed here, from the penetrations and normals the
-        // search found, projected on the vertical, carries the weight.
+        // search found, projected on the vertical, carries the weight. The
+        // penetrations are the effective ones (search module docs,
+        // "Persistence"): at elastic-1 the two tread zones of the centred
+        // wheelset are connected (a saddle inside the overlap), and each
+        // carries the Hertz force of its depth less its share of the saddle.
         let k_h = table3_k_h;
         let hertz_z: f64 = r
             .patches()
-            .map(|p| k_h * p.geometry.penetration.powf(1.5) * p.geometry.normal.z)
+            .map(|p| k_h * p.geometry.effective_penetration.powf(1.5) * p.geometry.normal.z)
             .sum();
         assert!(
             (hertz_z / weight - 1.0).abs() < 1e-6,
@@ -228,7 +232,8 @@ fn resting_wheelset_carries_its_weight() {
         );
         for p in r.patches() {
             assert!(
-                (p.normal_force / (k_h * p.geometry.penetration.powf(1.5)) - 1.0).abs() < 1e-12,
+                (p.normal_force / (k_h * p.geometry.effective_penetration.powf(1.5)) - 1.0).abs()
+                    < 1e-12,
                 "patch normal force {} vs k_h delta^1.5",
                 p.normal_force
             );
