@@ -12,22 +12,28 @@
 //! `L = hypot(dy, dz) + A (|droll| + |dyaw|)` (`|n| = 1`; `A` = 0.9 m bounds
 //! the distance of a contact from the wheelset centre, 0.75 m lateral and
 //! 0.46 m radial). Zone depths (maxima of `D`) and saddle depths (minima
-//! between them) are then each `L`-Lipschitz, an effective depth (zone minus
-//! saddle) `2L`, and a zone that appears or vanishes does so at zero
-//! effective depth (the stability of 0-dimensional persistence). With
-//! `F = k_h delta^1.5` and `delta <= D_max` (the deepest zone of the two
-//! poses), a wheel with at most `N` carrying zones in the two poses changes
-//! its normal force by at most
+//! between them) are then each `L`-Lipschitz. An effective depth is a
+//! combination of such raw depths whose linearisation has weights `w_k`
+//! (`EffectiveDepth`: 1 for the zone alone; zone, neighbour and saddle with
+//! the split's weights when a saddle is shared), so it moves by at most
+//! `W L` with `W = sum |w_k|`, and a zone appears or vanishes at zero
+//! effective depth. With `F = k_h delta^1.5` and `delta <= D_max` (the
+//! deepest zone of the two poses), a wheel with at most `N` carrying zones
+//! in the two poses changes its normal force by at most
 //!
 //! ```text
-//! |dF| <= N * 1.5 k_h sqrt(D_max) * 2 L.
+//! |dF| <= N * 1.5 k_h sqrt(D_max) * W * L,
 //! ```
 //!
-//! At 2 um steps and 0.33 mm (57.5 kN at elastic-1) that is about 1.1 kN per
-//! zone, while a zone lost at finite depth (the old per-zone sum of every
-//! touching zone's `k_h D^1.5`, evaluated from the same searches) steps by
-//! tens of kN. The test asserts the bound for the persistence forces and
-//! asserts that the old sum breaks it on the same sweeps.
+//! `W` the largest of the two poses' zones (a local bound: `W` is taken at
+//! the ends of the step, and grows without limit where both zones and
+//! their saddle meet at once). For the old per-zone sum of
+//! every touching zone's `k_h D^1.5` (evaluated from the same searches)
+//! `W = 1`. At 3 um steps and 0.33 mm (57.5 kN at elastic-1) that is about
+//! 0.8 kN per zone, while a zone lost at finite depth steps by tens of kN.
+//! The test asserts the bound for the effective forces and that the old
+//! sum breaks it on the same sweeps (it does, by up to 72 kN). The bound is
+//! exact (ratio 1) for one zone pressed straight down.
 
 mod common;
 
@@ -104,8 +110,8 @@ struct SweepResult {
     with_saddle: usize,
 }
 
-/// Evaluates `poses` in order (both wheels, at rest) and checks every step
-/// against the bound of the module docs; `label` names the sweep.
+/// Evaluates `poses` (sweep parameter, pose) in order, both wheels at
+/// rest, and measures every step against the bound of the module docs.
 fn sweep(
     c: &mut ElasticWheelsetContact,
     law: NormalLaw,
