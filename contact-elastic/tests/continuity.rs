@@ -32,8 +32,16 @@
 //! `W = 1`. At 3 um steps and 0.33 mm (57.5 kN at elastic-1) that is about
 //! 0.8 kN per zone, while a zone lost at finite depth steps by tens of kN.
 //! The test asserts the bound for the effective forces and that the old
-//! sum breaks it on the same sweeps (it does, by up to 72 kN). The bound is
+//! sum breaks it on the same sweeps (it does, by up to 132 kN). The bound is
 //! exact (ratio 1) for one zone pressed straight down.
+//!
+//! The force vector of a wheel, `sum_i f_i n_i`, is checked too, where two
+//! poses have the same touching zones: `|dF_vec| <= sum_i |df_i| + f_i
+//! |dn_i|`, each `|df_i|` within one zone's share of the bound above. The
+//! persistence pairing (the deeper zone keeps `D`, the other `D - s`) keeps
+//! the scalar sum continuous but swaps the zones' forces where their depths
+//! cross: it breaks this bound (by up to 11.5 kN at 75 kN), and the coach's
+//! elastic-1 run locked on such a swap.
 
 mod common;
 
@@ -108,6 +116,70 @@ struct SweepResult {
     old_worst_step: f64,
     /// Evaluations with a saddle subtracted.
     with_saddle: usize,
+    /// Force vectors (see [`zone_forces`]): largest |dF_vec| / bound of the
+    /// shared split, steps checked, and for the persistence pairing (deeper
+    /// zone F(D), the other F(D - s)) the steps over the same bound and its
+    /// largest |dF_vec| there (N).
+    vector_ratio: f64,
+    vector_steps: usize,
+    pairing_violations: usize,
+    pairing_worst: f64,
+}
+
+/// Per touching zone of one wheel: (wheel y, force of the shared split,
+/// force of the persistence pairing, normal, weight sum W of its effective
+/// depth). `None` for the pairing where a zone has saddles on both sides.
+type ZoneForces = Vec<(f64, f64, Option<f64>, Vector3<f64>, f64)>;
+
+/// The touching zones' normal forces of one wheel (at rest) with the
+/// shared saddle (the element's) and with the persistence pairing of the
+/// same searches.
+fn zone_forces(r: &WheelsetContactForces, law: NormalLaw, side: Side) -> ZoneForces {
+    let zs = r.zones.side(side).all();
+    let mut out = Vec::new();
+    for (i, z) in zs.iter().enumerate() {
+        if z.penetration <= 0.0 {
+            continue;
+        }
+        let f_new = r
+            .side_patches(side)
+            .find(|p| p.geometry.wheel_y == z.wheel_y)
+            .map_or(0.0, |p| p.normal_force);
+        // Neighbours sharing a positive saddle.
+        let partners: Vec<usize> = [i.wrapping_sub(1), i + 1]
+            .into_iter()
+            .filter(|&j| j < zs.len())
+            .filter(|&j| {
+                let (a, b) = (&zs[i], &zs[j]);
+                a.saddle.is_some_and(|s| {
+                    b.saddle.is_some_and(|t| t.wheel_y == s.wheel_y) && s.penetration > 0.0
+                })
+            })
+            .collect();
+        let f_pair = match partners.as_slice() {
+            [] => Some(law.force(z.penetration, 0.0)),
+            [j] => {
+                let s = z.saddle.unwrap().penetration;
+                let o = &zs[*j];
+                let deeper =
+                    z.penetration > o.penetration || (z.penetration == o.penetration && i < *j);
+                Some(if deeper {
+                    law.force(z.penetration, 0.0)
+                } else {
+                    law.force(z.penetration - s, 0.0)
+                })
+            }
+            _ => None,
+        };
+        let w = z
+            .effective
+            .terms()
+            .iter()
+            .map(|t| t.weight.abs())
+            .sum::<f64>();
+        out.push((z.wheel_y, f_new, f_pair, z.normal, w.max(1.0)));
+    }
+    out
 }
 
 /// Evaluates `poses` (sweep parameter, pose) in order, both wheels at
@@ -120,17 +192,22 @@ fn sweep(
     let rails = RailIrregularitySample::default();
     let rest = WheelsetMotion::default();
     let mut res = SweepResult::default();
-    let mut prev: Option<(WheelsetPose3d, [Totals; 2])> = None;
+    let mut prev: Option<(WheelsetPose3d, [Totals; 2], [ZoneForces; 2])> = None;
     for (param, pose) in poses {
         let r = *c.evaluate_in_place(&pose, &rails, &rest).unwrap();
         let now = [totals(&r, law, Side::Left), totals(&r, law, Side::Right)];
+        let zf = [
+            zone_forces(&r, law, Side::Left),
+            zone_forces(&r, law, Side::Right),
+        ];
         if Side::BOTH
             .iter()
             .any(|&s| r.zones.side(s).all().iter().any(|z| z.saddle.is_some()))
         {
             res.with_saddle += 1;
         }
-        if let Some((p, before)) = prev {
+        if let Some((p, before, zf0)) = &prev {
+            let (p, before) = (*p, *before);
             let l = (pose.y - p.y).hypot(pose.z - p.z)
                 + ARM * ((pose.roll - p.roll).abs() + (pose.yaw - p.yaw).abs());
             for k in 0..2 {
@@ -153,9 +230,46 @@ fn sweep(
                     res.old_worst_step = res.old_worst_step.max(old_step);
                 }
             }
+            // Force vectors of the two poses' zones, matched in order where
+            // both have the same touching zones (within 1 mm): |dF_vec| <=
+            // sum_i |df_i| + f_i |dn_i|, each |df_i| within the scalar bound
+            // of one zone.
+            for k in 0..2 {
+                let (a, b) = (&zf0[k], &zf[k]);
+                if a.len() != b.len() || a.iter().zip(b).any(|(x, y)| (x.0 - y.0).abs() > 1e-3) {
+                    continue;
+                }
+                let d_max = before[k].2.max(now[k].2);
+                let per_zone = 1.5 * law.k_h * d_max.sqrt() * l;
+                let (mut fa, mut fb, mut bound) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+                let (mut pa, mut pb, mut pbound, mut pairing_ok) =
+                    (Vector3::zeros(), Vector3::zeros(), 0.0, true);
+                for (x, y) in a.iter().zip(b) {
+                    fa += x.3 * x.1;
+                    fb += y.3 * y.1;
+                    bound += per_zone * x.4.max(y.4) + x.1 * (y.3 - x.3).norm();
+                    match (x.2, y.2) {
+                        (Some(u), Some(v)) => {
+                            pa += x.3 * u;
+                            pb += y.3 * v;
+                            pbound += per_zone * 2.0 + u * (y.3 - x.3).norm();
+                        }
+                        _ => pairing_ok = false,
+                    }
+                }
+                if bound > 0.0 {
+                    res.vector_ratio = res.vector_ratio.max((fb - fa).norm() / bound);
+                    res.vector_steps += 1;
+                }
+                let pstep = (pb - pa).norm();
+                if pairing_ok && pstep > pbound {
+                    res.pairing_violations += 1;
+                    res.pairing_worst = res.pairing_worst.max(pstep);
+                }
+            }
             res.steps += 1;
         }
-        prev = Some((pose, now));
+        prev = Some((pose, now, zf));
     }
     res
 }
@@ -190,7 +304,8 @@ fn lateral_poses(
 fn report(label: &str, r: &SweepResult) {
     eprintln!(
         "{label}: {} steps, worst {:.3} of the bound ({:.1} N at {:.4}), largest step {:.1} N, \
-         {} with a saddle; old per-zone sum: {} steps over its bound, worst {:.1} N",
+         {} with a saddle; old per-zone sum: {} steps over its bound, worst {:.1} N; \
+         force vector: worst {:.3} of its bound ({} steps), pairing {} steps over it, worst {:.1} N",
         r.steps,
         r.worst_ratio,
         r.worst_step,
@@ -198,7 +313,11 @@ fn report(label: &str, r: &SweepResult) {
         r.largest_step,
         r.with_saddle,
         r.old_violations,
-        r.old_worst_step
+        r.old_worst_step,
+        r.vector_ratio,
+        r.vector_steps,
+        r.pairing_violations,
+        r.pairing_worst
     );
 }
 
@@ -282,6 +401,23 @@ fn normal_force_is_continuous_along_pose_sweeps() {
     let old = all.iter().map(|r| r.old_violations).sum::<usize>();
     let old_worst = all.iter().map(|r| r.old_worst_step).fold(0.0, f64::max);
     let saddles = all.iter().map(|r| r.with_saddle).sum::<usize>();
+    let vector = all.iter().map(|r| r.vector_ratio).fold(0.0, f64::max);
+    let pairing = all.iter().map(|r| r.pairing_violations).sum::<usize>();
+    let pairing_worst = all.iter().map(|r| r.pairing_worst).fold(0.0, f64::max);
+    eprintln!(
+        "worst step {worst:.3} of the bound; force vector {vector:.3}; old sum {old} steps over (worst {old_worst:.1} N); \
+         pairing {pairing} steps over its vector bound (worst {pairing_worst:.1} N)"
+    );
+    assert!(
+        vector <= 1.0 + 1e-9,
+        "a step of a wheel's normal-force vector exceeds its bound: {vector:.3} of it"
+    );
+    // The persistence pairing (search module docs) keeps the scalar sum but
+    // swaps the two zones' forces where their depths cross.
+    assert!(
+        pairing > 0 && pairing_worst > 5e3,
+        "the persistence pairing should break the vector bound: {pairing} steps, worst {pairing_worst:.1} N"
+    );
     // The bound is tight for a single zone pressed straight down (ratio
     // 1 up to rounding); 1e-9 is rounding.
     assert!(
