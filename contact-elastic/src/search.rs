@@ -569,13 +569,22 @@ struct ScanState {
 #[derive(Debug, Clone, Copy, Default)]
 struct Seed {
     wheel_y: f64,
-    theta: f64,
+    /// sin and cos of the wheel angular parameter theta (the scan has them
+    /// without the angle; [`Seed::theta`] for a Newton start).
+    sin_t: f64,
+    cos_t: f64,
     rail_y: f64,
     /// Vertical gap, m.
     gap: f64,
     /// The vertical gap times the cosine of the rail inclination there (the
     /// normal gap of a locally flat rail), m.
     ngap: f64,
+}
+
+impl Seed {
+    fn theta(&self) -> f64 {
+        self.sin_t.atan2(self.cos_t)
+    }
 }
 
 /// The online contact search of one wheelset, with its warm-start state.
@@ -930,7 +939,7 @@ impl ContactSearch {
         out.clear();
         for i in 0..n {
             let s = self.seeds[k][i];
-            match self.newton(side, frame, rails, s.wheel_y, s.theta, s.rail_y) {
+            match self.newton(side, frame, rails, s.wheel_y, s.theta(), s.rail_y) {
                 Some(z) => {
                     if z.penetration < -self.settings.candidate_gap || is_duplicate(out, &z) {
                         return false;
@@ -951,9 +960,11 @@ impl ContactSearch {
         let k = side_index(side);
         zones.zones[..zones.len].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
         for (i, z) in zones.all().iter().enumerate() {
+            let (sin_t, cos_t) = z.theta.sin_cos();
             self.seeds[k][i] = Seed {
                 wheel_y: z.wheel_y,
-                theta: z.theta,
+                sin_t,
+                cos_t,
                 rail_y: z.rail_y,
                 gap: -z.penetration,
                 ngap: -z.penetration,
@@ -1093,7 +1104,7 @@ impl ContactSearch {
                 {
                     continue;
                 }
-                match self.newton(side, frame, rails, c.wheel_y, c.theta, c.rail_y) {
+                match self.newton(side, frame, rails, c.wheel_y, c.theta(), c.rail_y) {
                     Some(z) if !is_duplicate(out, &z) => {
                         added |= out.push(z);
                     }
@@ -1119,7 +1130,7 @@ impl ContactSearch {
             .enumerate()
         {
             let is_extra = k >= n_cand;
-            match self.newton(side, frame, rails, c.wheel_y, c.theta, c.rail_y) {
+            match self.newton(side, frame, rails, c.wheel_y, c.theta(), c.rail_y) {
                 // A zone may converge far from its scan minimum where the
                 // gap is flat (conformal stretch); duplicates are dropped.
                 Some(z) => {
@@ -1182,8 +1193,10 @@ impl ContactSearch {
         for _ in 0..2 {
             let a = e1.z - st.slope * e1.y;
             let b = e3.z - st.slope * e3.y;
-            let theta = (-a).atan2(b);
-            let (s_t, c_t) = theta.sin_cos();
+            // theta = atan2(-a, b): the lowest point of the circle against
+            // the rail slope.
+            let r_ab = (a * a + b * b).sqrt();
+            let (s_t, c_t) = (-a / r_ab, b / r_ab);
             let p = axial + (e1 * s_t - e3 * c_t) * rho;
             match g.rail_below(side, rails, p.y, st.rail_guess, &mut st.rhint, evals) {
                 Some((y_r, r)) => {
@@ -1193,15 +1206,19 @@ impl ContactSearch {
                     let tz = sc + cc * r.dz;
                     st.slope = tz / ty;
                     st.rail_guess = y_r;
-                    conformal |= p.z - zr < 1e-3
+                    // (Curvatures only when conformal rescans are on: they
+                    // cost a pow each.)
+                    conformal |= self.settings.conformal_curvature > 0.0
+                        && p.z - zr < 1e-3
                         && (w.curvature() - r.curvature()).abs()
                             < self.settings.conformal_curvature;
                     cur = Seed {
                         wheel_y: y_w,
-                        theta,
+                        sin_t: s_t,
+                        cos_t: c_t,
                         rail_y: y_r,
                         gap: p.z - zr,
-                        ngap: (p.z - zr) / st.slope.hypot(1.0),
+                        ngap: (p.z - zr) / (1.0 + st.slope * st.slope).sqrt(),
                     };
                 }
                 None => {
