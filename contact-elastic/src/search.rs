@@ -37,7 +37,7 @@
 //! minima, so each gets its own zone.
 //!
 //! Steep stretches: where the local rail slope exceeds 45 deg at either end
-//! of a scan interval and either end's vertical gap is below 1 mm, the
+//! of a scan interval and either end's vertical gap is below 3 mm, the
 //! interval is resampled at [`SearchSettings::steep_scan_step`] (0.1 mm).
 //! The S1002 70 deg flank against the UIC60 gauge corner has a vertical-gap
 //! valley a few tenths of a millimetre wide next to the gauge face, and on
@@ -89,11 +89,61 @@
 //! A test marches the wheelset across the flange jump and compares every
 //! warm-started result with a cold search.
 //!
+//! # Persistence: zones minus saddles
+//!
+//! Each zone is a local maximum of the wheel's penetration `D(u)` along its
+//! lateral parameter `u` (theta and the rail point eliminated, [`ContactSearch`]'s
+//! `at_u`; `phi = -dD/du`). On S1002/UIC60 two neighbouring maxima
+//! (two tread zones, tread and flange root) are separated by a minimum of
+//! `D`, the saddle, that is often itself inside the overlap (0.29 mm deep
+//! between 0.33 mm deep tread and root zones under a coach). When a zone and
+//! its saddle merge (a fold) the zone disappears at a finite penetration;
+//! with one Hertz force `k_h D^1.5` per zone its force (28 kN under a coach,
+//! issue 16) dropped out in one step. So the force does not use the zone's
+//! raw depth but an effective depth ([`ContactGeometry::effective_penetration`]):
+//!
+//! * between every two neighbouring touching zones `L`, `R` the saddle is
+//!   refined: the minimum of `D` on `(u_R, u_L)`, by a safeguarded Newton
+//!   iteration on `phi = 0` with the bracket `phi(lo) > 0 > phi(hi)`
+//!   (bisection when the step leaves it; the same inner solve as a zone);
+//! * a saddle with penetration `s > 0` (the two overlaps connected) is
+//!   subtracted from both zones, shared by their heights above it
+//!   `p_L = D_L - s`, `p_R = D_R - s`: `e_L = D_L - s p_R / (p_L + p_R)`,
+//!   `e_R = D_R - s p_L / (p_L + p_R)`; a saddle with `s <= 0` leaves the
+//!   zones independent (`e = D`).
+//!
+//! A zone that folds into its saddle (`p -> 0`) takes the whole saddle and
+//! its effective depth goes to zero, as it does when a zone is born by a fold
+//! or by first touch; the other zone gets back its full depth. `e_L + e_R =
+//! D_L + D_R - s` at any split. The sum over a connected pair, as in
+//! 0-dimensional persistence (the deeper zone keeps `D`, the other gets
+//! `D - s`), is continuous, but the persistence pairing is not smooth where
+//! the two depths cross: each zone's force then jumps between `F(D)` and
+//! `F(D - s)`, and with the tread and root normals 10 deg apart that was a
+//! 9.8 kN step of the lateral force, on which the coach's elastic-1 run
+//! locked (steps of 1e-8 s at t = 1.78 s). The shared split has no such
+//! switch: the per-zone depths are smooth wherever `p_L + p_R > 0`. The
+//! share becomes ill-conditioned only where both zones and the saddle meet
+//! at once (a flat-topped overlap, where the two zones also coincide in
+//! place); a zone between two connected saddles that folds takes its whole
+//! folding saddle but keeps its share of the other (then `e` is clipped at
+//! zero: a residual step, not seen on the test sweeps).
+//!
+//! Value and derivatives are consistent: the effective depth is linearised
+//! in the raw depths it is made of ([`EffectiveDepth`]: the zone, its
+//! neighbour, the saddle, weights from the split), each of which is a
+//! stationary point of the penetration (zone: maximum, saddle: minimum in
+//! `u`, both stationary in theta and on the rail normal), so by the envelope
+//! theorem its pose derivatives are `-n . dP/dpose` and its rate the
+//! approach `-n . v(P)` of the wheel's material point. This is a
+//! regularisation of the multi-zone Hertz model (docs/assumptions.md).
+//! Tests: contact-elastic/tests/continuity.rs.
+//!
 //! # Counters
 //!
 //! [`SearchCounters`]: searches (one per wheelset evaluation), coarse scans,
-//! surface evaluations (one wheel or rail profile evaluation each) and
-//! Newton iterations. One Newton iteration evaluates the three contact
+//! surface evaluations (one wheel or rail profile evaluation each),
+//! Newton iterations (zones and saddles) and saddle refinements. One Newton iteration evaluates the three contact
 //! conditions of one zone and their Jacobian; this is what the paper's Table
 //! 5 counts as "contact constraints evaluations" for its elastic model.
 
@@ -111,6 +161,14 @@ pub const MAX_ZONES: usize = 4;
 /// normal-scaled gap below which a minimum of the latter is an extra seed, m.
 const STEEP_NEAR_GAP: f64 = 1e-3;
 
+/// Vertical gap at either end of a steep scan interval below which it is
+/// resampled, m. On a flank of slope up to tan(77 deg) = 4.3 the grid point
+/// nearest a touching zone's valley (at most half a 1 mm step away) can have
+/// a vertical gap of 2.2 mm; with 1 mm here the R = 100 m wheelset at 51 mrad
+/// yaw lost an 80 um deep (7.2 kN) flank zone between two poses 1e-8 m
+/// apart, and its run stalled (issue 16).
+const STEEP_RESAMPLE_GAP: f64 = 3e-3;
+
 /// Settings of the contact search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SearchSettings {
@@ -120,7 +178,7 @@ pub struct SearchSettings {
     pub candidate_gap: f64,
     /// Step of the scan on steep stretches, m (default 0.1 mm): a scan
     /// interval with the local rail slope above 45 deg at either end and
-    /// either end's vertical gap below 1 mm is sampled at this step (module
+    /// either end's vertical gap below 3 mm is sampled at this step (module
     /// docs, "steep stretches").
     pub steep_scan_step: f64,
     /// Rescan after this many searches (default 0: every search is a full
@@ -207,6 +265,169 @@ pub struct ContactGeometry {
     pub dpen_dyaw: f64,
     /// Newton iterations spent on this zone in this search.
     pub newton_iterations: u32,
+    /// Penetration that carries the normal force, m: the zone's persistence
+    /// (module docs, "Persistence: zones minus saddles"). The deepest zone of
+    /// a wheel, and any zone whose merge saddle is separated, keep
+    /// `penetration`; every other zone has `penetration -
+    /// saddle.penetration`. Equal to `penetration` when `saddle` is `None`.
+    pub effective_penetration: f64,
+    /// The deepest saddle with positive penetration next to this zone, when
+    /// one is subtracted (module docs, "Persistence").
+    pub saddle: Option<Saddle>,
+    /// [`Self::effective_penetration`] linearised in the raw depths it is
+    /// made of (the zone's, its neighbours' and the saddles'), for its pose
+    /// derivatives and its rate.
+    pub effective: EffectiveDepth,
+}
+
+/// One raw depth (a zone's or a saddle's) in the linearisation of an
+/// effective penetration: its weight, and the point and normal whose
+/// approach is the raw depth's rate, with its pose derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthTerm {
+    /// d(effective penetration)/d(this raw depth).
+    pub weight: f64,
+    /// Wheel point of the raw depth (zone or saddle), track frame, m.
+    pub wheel_point: Vector3<f64>,
+    /// Unit rail normal there, track frame.
+    pub normal: Vector3<f64>,
+    /// d(raw depth)/d(y, z, roll, yaw).
+    pub dpen: [f64; 4],
+}
+
+impl DepthTerm {
+    fn of_zone(z: &ContactGeometry) -> Self {
+        Self {
+            weight: 1.0,
+            wheel_point: z.wheel_point,
+            normal: z.normal,
+            dpen: [z.dpen_dy, z.dpen_dz, z.dpen_droll, z.dpen_dyaw],
+        }
+    }
+
+    fn of_saddle(s: &Saddle) -> Self {
+        Self {
+            weight: 1.0,
+            wheel_point: s.wheel_point,
+            normal: s.normal,
+            dpen: [s.dpen_dy, s.dpen_dz, s.dpen_droll, s.dpen_dyaw],
+        }
+    }
+
+    fn scaled(&self, w: f64) -> Self {
+        Self {
+            weight: self.weight * w,
+            ..*self
+        }
+    }
+}
+
+/// Most raw depths in one effective penetration (the zone, and per
+/// neighbouring saddle the neighbour and the saddle, plus the zone again).
+pub const MAX_DEPTH_TERMS: usize = 7;
+
+/// An effective penetration's linearisation: `d e = sum_k weight_k d D_k`
+/// over raw depths `D_k` whose rate is the approach `-n_k . v(P_k)` of the
+/// wheel's material point `P_k` along `n_k` (the envelope theorem at each
+/// stationary point).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectiveDepth {
+    terms: [DepthTerm; MAX_DEPTH_TERMS],
+    len: usize,
+}
+
+impl Default for EffectiveDepth {
+    fn default() -> Self {
+        let t = DepthTerm {
+            weight: 0.0,
+            wheel_point: Vector3::zeros(),
+            normal: Vector3::z(),
+            dpen: [0.0; 4],
+        };
+        Self {
+            terms: [t; MAX_DEPTH_TERMS],
+            len: 0,
+        }
+    }
+}
+
+impl EffectiveDepth {
+    fn of_zone(z: &ContactGeometry) -> Self {
+        let mut e = Self::default();
+        e.push(DepthTerm::of_zone(z));
+        e
+    }
+
+    fn push(&mut self, t: DepthTerm) {
+        if t.weight != 0.0 && self.len < MAX_DEPTH_TERMS {
+            self.terms[self.len] = t;
+            self.len += 1;
+        }
+    }
+
+    /// The terms.
+    pub fn terms(&self) -> &[DepthTerm] {
+        &self.terms[..self.len]
+    }
+
+    /// Pose derivatives `[d/dy, d/dz, d/droll, d/dyaw]`.
+    pub fn dpen(&self) -> [f64; 4] {
+        let mut d = [0.0; 4];
+        for t in self.terms() {
+            for (dk, tk) in d.iter_mut().zip(t.dpen) {
+                *dk += t.weight * tk;
+            }
+        }
+        d
+    }
+
+    /// Rate, m/s (positive: approaching), for the wheelset velocity `v` of
+    /// its centre `c` and angular velocity `omega` (track frame).
+    pub fn rate(&self, c: &Vector3<f64>, v: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
+        self.terms()
+            .iter()
+            .map(|t| -t.weight * t.normal.dot(&(v + omega.cross(&(t.wheel_point - c)))))
+            .sum()
+    }
+}
+
+impl ContactGeometry {
+    /// Pose derivatives of [`Self::effective_penetration`]: `[d/dy, d/dz,
+    /// d/droll, d/dyaw]` (m/m, m/rad), from its linearisation (the envelope
+    /// theorem holds at every zone and saddle).
+    pub fn effective_dpen(&self) -> [f64; 4] {
+        self.effective.dpen()
+    }
+}
+
+/// The saddle of the gap between two zones of one wheel: the local minimum
+/// of the penetration `D(u)` (maximised over theta and the rail point at a
+/// fixed wheel profile coordinate `u`) between two local maxima (module docs,
+/// "Persistence: zones minus saddles"). Track frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saddle {
+    /// Wheel lateral surface parameter, m.
+    pub wheel_y: f64,
+    /// Wheel angular surface parameter, rad.
+    pub theta: f64,
+    /// Rail lateral surface parameter, m.
+    pub rail_y: f64,
+    /// Penetration at the saddle, m (positive: the two zones' overlaps are connected).
+    pub penetration: f64,
+    /// Wheel point at the saddle, track frame, m.
+    pub wheel_point: Vector3<f64>,
+    /// Unit rail normal at the saddle, out of the rail, track frame.
+    pub normal: Vector3<f64>,
+    /// d(penetration)/dy at the saddle (envelope theorem), m/m.
+    pub dpen_dy: f64,
+    /// d(penetration)/dz, m/m.
+    pub dpen_dz: f64,
+    /// d(penetration)/d(roll), m/rad.
+    pub dpen_droll: f64,
+    /// d(penetration)/d(yaw), m/rad.
+    pub dpen_dyaw: f64,
+    /// Iterations of the saddle refinement (each one [`ContactSearch`] inner solve).
+    pub iterations: u32,
 }
 
 impl Default for ContactGeometry {
@@ -231,6 +452,9 @@ impl Default for ContactGeometry {
             dpen_droll: 0.0,
             dpen_dyaw: 0.0,
             newton_iterations: 0,
+            effective_penetration: f64::NEG_INFINITY,
+            saddle: None,
+            effective: EffectiveDepth::default(),
         }
     }
 }
@@ -257,6 +481,14 @@ impl SideZones {
     /// Number of zones in contact.
     pub fn touching_count(&self) -> usize {
         self.touching().count()
+    }
+
+    /// Zones that carry force: effective penetration > 0 (module docs,
+    /// "Persistence: zones minus saddles"). A touching zone whose overlap is
+    /// connected to a deeper zone's through a saddle at least as deep as the
+    /// zone itself carries none.
+    pub fn carrying(&self) -> impl Iterator<Item = &ContactGeometry> {
+        self.all().iter().filter(|z| z.effective_penetration > 0.0)
     }
 
     /// The zone of largest penetration, if any zone is tracked.
@@ -319,6 +551,10 @@ pub struct SearchCounters {
     pub newton_iterations: u64,
     /// Zones whose Newton iteration failed (each triggers a rescan).
     pub newton_failures: u64,
+    /// Saddle refinements (one per pair of neighbouring touching zones).
+    pub saddle_searches: u64,
+    /// Saddle refinements that failed (the zone then keeps its full penetration).
+    pub saddle_failures: u64,
 }
 
 /// Hints and the rail slope carried from one scan sample to the next.
@@ -333,13 +569,22 @@ struct ScanState {
 #[derive(Debug, Clone, Copy, Default)]
 struct Seed {
     wheel_y: f64,
-    theta: f64,
+    /// sin and cos of the wheel angular parameter theta (the scan has them
+    /// without the angle; [`Seed::theta`] for a Newton start).
+    sin_t: f64,
+    cos_t: f64,
     rail_y: f64,
     /// Vertical gap, m.
     gap: f64,
     /// The vertical gap times the cosine of the rail inclination there (the
     /// normal gap of a locally flat rail), m.
     ngap: f64,
+}
+
+impl Seed {
+    fn theta(&self) -> f64 {
+        self.sin_t.atan2(self.cos_t)
+    }
 }
 
 /// The online contact search of one wheelset, with its warm-start state.
@@ -485,7 +730,186 @@ impl ContactSearch {
         } else {
             self.since_scan += 1;
         }
+        for side in Side::BOTH {
+            self.persistence(side, &frame, rails, out.side_mut(side));
+        }
         Ok(())
+    }
+
+    /// Effective penetrations of one wheel's zones (module docs,
+    /// "Persistence: zones minus saddles"): the saddle between each pair of
+    /// neighbouring touching zones is refined ([`Self::saddle`]); a saddle
+    /// with positive penetration `s` between zones `L` and `R` (heights above
+    /// it `p_L = D_L - s`, `p_R = D_R - s`) is subtracted from both, `L`
+    /// taking the share `p_R / (p_L + p_R)` of `s` and `R` the rest.
+    fn persistence(
+        &mut self,
+        side: Side,
+        frame: &PoseFrame,
+        rails: &RailIrregularitySample,
+        zones: &mut SideZones,
+    ) {
+        let n = zones.len;
+        zones.zones[..n].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
+        for z in zones.zones[..n].iter_mut() {
+            z.effective_penetration = z.penetration;
+            z.saddle = None;
+            z.effective = EffectiveDepth::of_zone(z);
+        }
+        if n < 2 {
+            return;
+        }
+        for i in 0..n - 1 {
+            let (a, b) = (zones.zones[i], zones.zones[i + 1]);
+            if !(a.penetration > 0.0 && b.penetration > 0.0) {
+                continue;
+            }
+            self.counters.saddle_searches += 1;
+            let Some(s) = self.saddle(side, frame, rails, &a, &b) else {
+                self.counters.saddle_failures += 1;
+                continue;
+            };
+            if s.penetration <= 0.0 {
+                continue;
+            }
+            let pa = (a.penetration - s.penetration).max(0.0);
+            let pb = (b.penetration - s.penetration).max(0.0);
+            let sum = pa + pb;
+            // Shares of the saddle and their gradients with respect to
+            // (D_a, D_b, s): phi_a = p_b / (p_a + p_b).
+            let (phi_a, dphi) = if sum > 0.0 {
+                let q = 1.0 / (sum * sum);
+                let dpa = if a.penetration > s.penetration {
+                    1.0
+                } else {
+                    0.0
+                };
+                let dpb = if b.penetration > s.penetration {
+                    1.0
+                } else {
+                    0.0
+                };
+                // d phi_a = (p_a dp_b - p_b dp_a) / sum^2, dp = dD - ds.
+                let d_da = -pb * dpa * q;
+                let d_db = pa * dpb * q;
+                let d_ds = (-pa * dpb + pb * dpa) * q;
+                (pb / sum, [d_da, d_db, d_ds])
+            } else {
+                (0.5, [0.0; 3])
+            };
+            let ss = s.penetration;
+            let terms_s = DepthTerm::of_saddle(&s);
+            // Zone a: e_a -= phi_a s; d(phi_a s) = phi_a ds + s dphi_a.
+            // Zone b: e_b -= (1 - phi_a) s; d = (1 - phi_a) ds - s dphi_a.
+            let ta = DepthTerm::of_zone(&a);
+            let tb = DepthTerm::of_zone(&b);
+            for (k, sign, share) in [(i, 1.0, phi_a), (i + 1, -1.0, 1.0 - phi_a)] {
+                let z = &mut zones.zones[k];
+                z.effective_penetration -= share * ss;
+                z.effective.push(ta.scaled(-sign * ss * dphi[0]));
+                z.effective.push(tb.scaled(-sign * ss * dphi[1]));
+                z.effective
+                    .push(terms_s.scaled(-share - sign * ss * dphi[2]));
+                if z.saddle.is_none_or(|o| s.penetration > o.penetration) {
+                    z.saddle = Some(s);
+                }
+            }
+        }
+    }
+
+    /// The saddle between zones `a` (larger `wheel_y`) and `b` of one wheel:
+    /// the minimum of `D(u)` on `(b.wheel_y, a.wheel_y)`, where `phi = -dD/du`
+    /// ([`Self::at_u`]) falls through zero. Safeguarded Newton on `phi` with
+    /// the bracket `phi(lo) > 0 > phi(hi)` (both ends are maxima of D),
+    /// bisection when the Newton step leaves it or points to a maximum, and
+    /// the step halved back toward the last solved point where the inner
+    /// solve fails. `None` when no point of the interval solves.
+    fn saddle(
+        &mut self,
+        side: Side,
+        frame: &PoseFrame,
+        rails: &RailIrregularitySample,
+        a: &ContactGeometry,
+        b: &ContactGeometry,
+    ) -> Option<Saddle> {
+        let tol = self.settings.newton_tolerance;
+        let (mut lo, mut hi) = (b.wheel_y, a.wheel_y);
+        if hi - lo <= tol {
+            return None;
+        }
+        // Start at the middle, the surface parameters interpolated; if that
+        // does not solve, at the quarter points from the nearer zone.
+        let mut start = None;
+        let mut hints = (0, 0);
+        for (f, from) in [(0.5, None), (0.25, Some(b)), (0.75, Some(a))] {
+            let u = lo + f * (hi - lo);
+            let (th0, v0) = match from {
+                None => (
+                    b.theta + f * (a.theta - b.theta),
+                    b.rail_y + f * (a.rail_y - b.rail_y),
+                ),
+                Some(z) => (z.theta, z.rail_y),
+            };
+            hints = (
+                self.geometry.wheel().locate(u),
+                self.geometry.rail().locate(v0),
+            );
+            if let Some(x) = self.at_u(side, frame, rails, u, th0, v0, &mut hints) {
+                start = Some((u, x));
+                break;
+            }
+        }
+        let (mut u, (mut th, mut v, mut w, mut r, mut phi, mut dphi)) = start?;
+        let max_it = self.settings.max_newton_iterations * 3;
+        for it in 1..=max_it {
+            if phi > 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            let newton = u - phi / dphi;
+            let un = if dphi < 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if phi == 0.0 || (un - u).abs() <= tol || hi - lo <= tol || it == max_it {
+                let g = finish(side, frame, u, th, v, &w, &r, it);
+                return Some(Saddle {
+                    wheel_y: u,
+                    theta: th,
+                    rail_y: v,
+                    penetration: g.penetration,
+                    wheel_point: g.wheel_point,
+                    normal: g.normal,
+                    dpen_dy: g.dpen_dy,
+                    dpen_dz: g.dpen_dz,
+                    dpen_droll: g.dpen_droll,
+                    dpen_dyaw: g.dpen_dyaw,
+                    iterations: it,
+                });
+            }
+            let mut trial = un;
+            loop {
+                if let Some(x) = self.at_u(side, frame, rails, trial, th, v, &mut hints) {
+                    u = trial;
+                    (th, v, w, r, phi, dphi) = x;
+                    break;
+                }
+                // Shrink the bracket past the failed point (it is on the
+                // side of the step) and back off toward the solved one.
+                if trial > u {
+                    hi = hi.min(trial);
+                } else {
+                    lo = lo.max(trial);
+                }
+                trial = u + 0.5 * (trial - u);
+                if (trial - u).abs() <= tol {
+                    return None;
+                }
+            }
+        }
+        None
     }
 
     /// Cold search: forgets the warm start, then [`Self::search_in_place`].
@@ -515,7 +939,7 @@ impl ContactSearch {
         out.clear();
         for i in 0..n {
             let s = self.seeds[k][i];
-            match self.newton(side, frame, rails, s.wheel_y, s.theta, s.rail_y) {
+            match self.newton(side, frame, rails, s.wheel_y, s.theta(), s.rail_y) {
                 Some(z) => {
                     if z.penetration < -self.settings.candidate_gap || is_duplicate(out, &z) {
                         return false;
@@ -536,9 +960,11 @@ impl ContactSearch {
         let k = side_index(side);
         zones.zones[..zones.len].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
         for (i, z) in zones.all().iter().enumerate() {
+            let (sin_t, cos_t) = z.theta.sin_cos();
             self.seeds[k][i] = Seed {
                 wheel_y: z.wheel_y,
-                theta: z.theta,
+                sin_t,
+                cos_t,
                 rail_y: z.rail_y,
                 gap: -z.penetration,
                 ngap: -z.penetration,
@@ -618,7 +1044,7 @@ impl ContactSearch {
             if let Some((lp, ls)) = last
                 && n_sub > 1
                 && (ls.abs() > 1.0 || slope.abs() > 1.0)
-                && lp.gap.min(cur.gap) < STEEP_NEAR_GAP
+                && lp.gap.min(cur.gap) < STEEP_RESAMPLE_GAP
             {
                 steep_near = true;
                 st = saved;
@@ -678,7 +1104,7 @@ impl ContactSearch {
                 {
                     continue;
                 }
-                match self.newton(side, frame, rails, c.wheel_y, c.theta, c.rail_y) {
+                match self.newton(side, frame, rails, c.wheel_y, c.theta(), c.rail_y) {
                     Some(z) if !is_duplicate(out, &z) => {
                         added |= out.push(z);
                     }
@@ -704,7 +1130,7 @@ impl ContactSearch {
             .enumerate()
         {
             let is_extra = k >= n_cand;
-            match self.newton(side, frame, rails, c.wheel_y, c.theta, c.rail_y) {
+            match self.newton(side, frame, rails, c.wheel_y, c.theta(), c.rail_y) {
                 // A zone may converge far from its scan minimum where the
                 // gap is flat (conformal stretch); duplicates are dropped.
                 Some(z) => {
@@ -767,8 +1193,10 @@ impl ContactSearch {
         for _ in 0..2 {
             let a = e1.z - st.slope * e1.y;
             let b = e3.z - st.slope * e3.y;
-            let theta = (-a).atan2(b);
-            let (s_t, c_t) = theta.sin_cos();
+            // theta = atan2(-a, b): the lowest point of the circle against
+            // the rail slope.
+            let r_ab = (a * a + b * b).sqrt();
+            let (s_t, c_t) = (-a / r_ab, b / r_ab);
             let p = axial + (e1 * s_t - e3 * c_t) * rho;
             match g.rail_below(side, rails, p.y, st.rail_guess, &mut st.rhint, evals) {
                 Some((y_r, r)) => {
@@ -778,15 +1206,19 @@ impl ContactSearch {
                     let tz = sc + cc * r.dz;
                     st.slope = tz / ty;
                     st.rail_guess = y_r;
-                    conformal |= p.z - zr < 1e-3
+                    // (Curvatures only when conformal rescans are on: they
+                    // cost a pow each.)
+                    conformal |= self.settings.conformal_curvature > 0.0
+                        && p.z - zr < 1e-3
                         && (w.curvature() - r.curvature()).abs()
                             < self.settings.conformal_curvature;
                     cur = Seed {
                         wheel_y: y_w,
-                        theta,
+                        sin_t: s_t,
+                        cos_t: c_t,
                         rail_y: y_r,
                         gap: p.z - zr,
-                        ngap: (p.z - zr) / st.slope.hypot(1.0),
+                        ngap: (p.z - zr) / (1.0 + st.slope * st.slope).sqrt(),
                     };
                 }
                 None => {
@@ -1053,6 +1485,9 @@ fn finish(
         dpen_droll: -n.dot(&frame.roll_axis.cross(&arm)),
         dpen_dyaw: -n.dot(&Vector3::z().cross(&arm)),
         newton_iterations: it,
+        effective_penetration: pen,
+        saddle: None,
+        effective: EffectiveDepth::default(),
     }
 }
 
