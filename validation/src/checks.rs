@@ -343,11 +343,20 @@ pub fn force_balance_checks(case: &str, runs: &[CaseResult], demand: CurveDemand
         let (tol_y, tol_q) = (0.01 * demand.lateral.abs() + 1.0, 1e-3 * demand.vertical);
         checks.push(Check {
             what: format!("{case}: wheel-rail forces add up ({})", r.contact),
-            ours: format!(
-                "sum Y = {} kN, sum Q = {} kN",
-                f(sum_y * 1e-3, 4),
-                f(sum_q * 1e-3, 3)
-            ),
+            ours: if r.completed() {
+                format!(
+                    "sum Y = {} kN, sum Q = {} kN",
+                    f(sum_y * 1e-3, 4),
+                    f(sum_q * 1e-3, 3)
+                )
+            } else {
+                format!(
+                    "run stopped at t = {} s (no steady state to balance); at the stop sum Y = {} kN, sum Q = {} kN",
+                    f(r.simulated(), 2),
+                    f(sum_y * 1e-3, 4),
+                    f(sum_q * 1e-3, 3)
+                )
+            },
             reference: format!(
                 "m a_uncompensated = {} kN, weight = {} kN ({} kg)",
                 f(demand.lateral * 1e-3, 4),
