@@ -42,6 +42,25 @@ pub struct TwoPointRegularization {
     pub approach_length: f64,
     /// Clip zones at the centred position s^k(y = 0) (default true).
     pub clip_at_centre: bool,
+    /// Own `(Delta-bar, Delta-hat)` for jumps on the tread, m (default
+    /// `None`: the same lengths as every jump, as in the paper). A jump is on
+    /// the tread when both its points' contact angles are below
+    /// [`crate::forces::ROOT_CONTACT_ANGLE`] (15 deg): S1002/UIC60's 0.23 mm
+    /// jump. A short tread zone (about 0.02/0.01 mm) keeps the small-amplitude
+    /// dynamics of the rigid geometry, where the Table 2 zone, clipped at the
+    /// centre, makes a low-speed limit cycle of its own
+    /// (contact-kec/tests/limit_cycle.rs, docs/assumptions.md); the flange
+    /// zones that set the curving cases keep their lengths.
+    pub tread_jump_lengths: Option<(f64, f64)>,
+}
+
+/// Whether both points of `jump` are on the tread (contact angle from the
+/// vertical below [`crate::forces::ROOT_CONTACT_ANGLE`]).
+pub fn is_tread_jump(jump: &ContactJump) -> bool {
+    // Normals are (y, z) in the wheelset-intermediate frame.
+    let angle = |p: &RealPoint| p.normal.x.abs().atan2(p.normal.y);
+    angle(&jump.tread) < crate::forces::ROOT_CONTACT_ANGLE
+        && angle(&jump.flange) < crate::forces::ROOT_CONTACT_ANGLE
 }
 
 impl Default for TwoPointRegularization {
@@ -50,6 +69,7 @@ impl Default for TwoPointRegularization {
             forbidden_length: 1.0e-3,
             approach_length: 0.5e-3,
             clip_at_centre: true,
+            tread_jump_lengths: None,
         }
     }
 }
@@ -105,30 +125,60 @@ impl TwoPointZone {
 impl TwoPointRegularization {
     /// Checks the lengths.
     pub fn validate(&self) -> Result<(), KecError> {
-        if !(self.forbidden_length > 0.0 && self.forbidden_length.is_finite()) {
-            return Err(KecError::InvalidParameter {
-                name: "forbidden_length (Delta-bar s)",
-                value: self.forbidden_length,
-                expected: "a positive length in m",
-            });
-        }
-        if !(self.approach_length >= 0.0 && self.approach_length.is_finite()) {
-            return Err(KecError::InvalidParameter {
-                name: "approach_length (Delta-hat s)",
-                value: self.approach_length,
-                expected: "a non-negative length in m",
-            });
+        let check = |bar: f64, hat: f64, names: [&'static str; 2]| {
+            if !(bar > 0.0 && bar.is_finite()) {
+                return Err(KecError::InvalidParameter {
+                    name: names[0],
+                    value: bar,
+                    expected: "a positive length in m",
+                });
+            }
+            if !(hat >= 0.0 && hat.is_finite()) {
+                return Err(KecError::InvalidParameter {
+                    name: names[1],
+                    value: hat,
+                    expected: "a non-negative length in m",
+                });
+            }
+            Ok(())
+        };
+        check(
+            self.forbidden_length,
+            self.approach_length,
+            [
+                "forbidden_length (Delta-bar s)",
+                "approach_length (Delta-hat s)",
+            ],
+        )?;
+        if let Some((bar, hat)) = self.tread_jump_lengths {
+            check(
+                bar,
+                hat,
+                [
+                    "tread jump forbidden_length (Delta-bar s)",
+                    "tread jump approach_length (Delta-hat s)",
+                ],
+            )?;
         }
         Ok(())
+    }
+
+    /// `(Delta-bar, Delta-hat)` before clipping for `jump`, m.
+    pub fn lengths_for(&self, jump: &ContactJump) -> (f64, f64) {
+        match self.tread_jump_lengths {
+            Some(l) if is_tread_jump(jump) => l,
+            _ => (self.forbidden_length, self.approach_length),
+        }
     }
 
     /// The clipped zones of every jump of `profile`.
     pub fn zones(&self, profile: &EquivalentProfile) -> Result<Vec<TwoPointZone>, KecError> {
         self.validate()?;
         let (s_min, s_max) = profile.s_range();
-        let total = self.forbidden_length + self.approach_length;
         let mut out = Vec::with_capacity(profile.jumps().len());
         for jump in profile.jumps() {
+            let (bar, hat) = self.lengths_for(jump);
+            let total = bar + hat;
             let sig = jump.toward_tread;
             let mut avail = if sig > 0.0 {
                 s_max - jump.s_k
@@ -148,8 +198,8 @@ impl TwoPointRegularization {
                 }
             }
             let scale = (avail / total).min(1.0);
-            let lbar = self.forbidden_length * scale;
-            let lhat = self.approach_length * scale;
+            let lbar = bar * scale;
+            let lhat = hat * scale;
             // Nudged inside so a zone clipped at another jump reads this side of it.
             let approach_start =
                 profile.real_contact_raw(jump.s_k + sig * (lbar + lhat) * (1.0 - 1e-9));

@@ -563,6 +563,50 @@ fn default_tread_zone_makes_a_low_speed_cycle_the_rigid_geometry_has_not() {
     );
     assert!(default > 0.25e-3, "default: {default}");
     assert!(tiny < 1e-6, "tiny zone: {tiny}");
+
+    // The same short zone on the tread jump only
+    // (`TwoPointRegularization::tread_jump_lengths`, scenario fields
+    // `tread_forbidden_transition_mm`, `tread_approach_transition_mm`): the
+    // flange jumps keep their Table 2 zones, and the low-speed cycle goes.
+    let mut o = EquivalentProfileOptions::default();
+    o.regularization.tread_jump_lengths = Some((0.02e-3, 0.01e-3));
+    let p_def = EquivalentProfile::build(&table, Side::Right, &EquivalentProfileOptions::default())
+        .unwrap();
+    let p_tread = EquivalentProfile::build(&table, Side::Right, &o).unwrap();
+    let (z_def, z_tread) = (
+        EquivalentProfileOptions::default()
+            .regularization
+            .zones(&p_def)
+            .unwrap(),
+        o.regularization.zones(&p_tread).unwrap(),
+    );
+    let jumps = p_tread.jumps();
+    assert_eq!(jumps.len(), z_tread.len());
+    let mut tread_jumps = 0;
+    for ((j, a), b) in jumps.iter().zip(&z_def).zip(&z_tread) {
+        if contact_kec::regularization::is_tread_jump(j) {
+            tread_jumps += 1;
+            assert!(
+                (b.forbidden_length - 0.02e-3 * b.scale).abs() < 1e-15 && b.scale == 1.0,
+                "tread jump at y = {:.3} mm: zone {:.4} mm, scale {}",
+                j.y * 1e3,
+                b.forbidden_length * 1e3,
+                b.scale
+            );
+        } else {
+            assert_eq!(a, b, "flange jump at y = {:.3} mm changed", j.y * 1e3);
+        }
+    }
+    assert_eq!(
+        tread_jumps, 1,
+        "S1002/UIC60 has one tread jump per side (0.23 mm)"
+    );
+    let tread_only = run(&wheelset_from_table(&table, &o), v, 3e-3, 10.0).peak(8.0, 10.0);
+    eprintln!(
+        "tread-jump-only 0.02/0.01 mm zone {:.4} mm",
+        tread_only * 1e3
+    );
+    assert!(tread_only < 1e-6, "tread-jump-only zone: {tread_only}");
 }
 
 /// Diagnostics (`cargo test --release -p contact-kec --test limit_cycle --

@@ -148,6 +148,14 @@ pub fn contact_model(c: &ContactSpec) -> Result<ContactModel, VehicleError> {
                 c.kec_approach_transition_mm * 1e-3,
             );
             k.profile.regularization.clip_at_centre = c.kec_clip_at_centre;
+            if c.kec_tread_forbidden_transition_mm.is_finite()
+                && c.kec_tread_approach_transition_mm.is_finite()
+            {
+                k.profile.regularization.tread_jump_lengths = Some((
+                    c.kec_tread_forbidden_transition_mm * 1e-3,
+                    c.kec_tread_approach_transition_mm * 1e-3,
+                ));
+            }
             k.profile.rounding_length = c.kec_kink_rounding_mm * 1e-3;
             k.profile.jump_threshold = c.kec_jump_threshold_mm * 1e-3;
             k.lift_off_force = c.kec_lift_off_kn * 1e3;

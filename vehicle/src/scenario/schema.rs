@@ -135,6 +135,11 @@ pub struct ContactSpec {
     pub kec_forbidden_transition_mm: f64,
     /// KEC transition length to reach the forbidden area (Table 2, Delta-hat-s), mm.
     pub kec_approach_transition_mm: f64,
+    /// KEC Delta-bar-s of jumps on the tread (both points below 15 deg), mm;
+    /// NaN: the same as every jump's (`kec_forbidden_transition_mm`).
+    pub kec_tread_forbidden_transition_mm: f64,
+    /// KEC Delta-hat-s of jumps on the tread, mm; NaN: the same as every jump's.
+    pub kec_tread_approach_transition_mm: f64,
     /// Eq. 14 stiffness k_h, N/m^1.5.
     pub k_h: f64,
     /// Eq. 14 damping c_h, N s/m^2.
@@ -689,6 +694,8 @@ pub fn default_contact() -> ContactSpec {
         preset: "kec".into(),
         kec_forbidden_transition_mm: 1.0,
         kec_approach_transition_mm: 0.5,
+        kec_tread_forbidden_transition_mm: f64::NAN,
+        kec_tread_approach_transition_mm: f64::NAN,
         k_h: f64::NAN,
         c_h: f64::NAN,
         mu0: 0.3,
@@ -745,11 +752,37 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
             "method \"elastic\" needs k_h (N/m^1.5) and c_h (N s/m^2); or use \"elastic-1\"/\"elastic-2\" (paper Table 3)",
         );
     }
+    let (tread_bar, tread_hat) = (
+        f(
+            "tread_forbidden_transition_mm",
+            f64::NAN,
+            Range::Within(0.0, 10.0),
+        ),
+        f(
+            "tread_approach_transition_mm",
+            f64::NAN,
+            Range::Within(0.0, 10.0),
+        ),
+    );
+    if tread_bar.is_nan() != tread_hat.is_nan()
+        && let Some(t) = &t
+    {
+        t.report(
+            if tread_bar.is_nan() {
+                "tread_forbidden_transition_mm"
+            } else {
+                "tread_approach_transition_mm"
+            },
+            "tread_forbidden_transition_mm and tread_approach_transition_mm (mm) go together: give both or neither",
+        );
+    }
     let spec = ContactSpec {
         method,
         preset: preset.clone(),
         kec_forbidden_transition_mm: f("forbidden_transition_mm", 1.0, Range::Within(0.0, 10.0)),
         kec_approach_transition_mm: f("approach_transition_mm", 0.5, Range::Within(0.0, 10.0)),
+        kec_tread_forbidden_transition_mm: tread_bar,
+        kec_tread_approach_transition_mm: tread_hat,
         k_h,
         c_h,
         mu0: f("friction", 0.3, Range::PositiveAtMost(2.0)),
@@ -1430,6 +1463,34 @@ speed_m_s = 10.0
         ] {
             assert!(text.iter().any(|m| m.contains(f)), "{f}: {text:#?}");
         }
+        // The tread-jump lengths: absent = the same as every jump's; both or
+        // neither; mapped to the library's regularisation in m.
+        assert!(s.contact.kec_tread_forbidden_transition_mm.is_nan());
+        assert_eq!(lib.regularization.tread_jump_lengths, None);
+        let one = WHEELSET.replace(
+            "[motion]",
+            "[contact]\ntread_forbidden_transition_mm = 0.02\n\n[motion]",
+        );
+        let d = parse_scenario(Path::new("w.toml"), &one).expect_err("invalid");
+        assert!(
+            d.iter()
+                .any(|x| x.field == "contact.tread_approach_transition_mm"),
+            "{d:#?}"
+        );
+        let both = WHEELSET.replace(
+            "[motion]",
+            "[contact]\ntread_forbidden_transition_mm = 0.02\ntread_approach_transition_mm = 0.01\n\n[motion]",
+        );
+        let c = parse_scenario(Path::new("w.toml"), &both)
+            .expect("valid")
+            .contact;
+        let Ok(crate::ContactModel::Kec(k)) = crate::scenario::build::contact_model(&c) else {
+            panic!("a KEC contact model");
+        };
+        assert_eq!(
+            k.profile.regularization.tread_jump_lengths,
+            Some((0.02e-3, 0.01e-3))
+        );
     }
 
     #[test]
