@@ -1,0 +1,271 @@
+//! Constraint solution per cluster: gathering a constraint's coordinates,
+//! residuals, Jacobians (and `C_t`) and `gamma` into the cluster's buffers,
+//! the simplified Newton on the dependent coordinates, the dependent
+//! velocities from `C_q qdot + C_t = 0`, and the index-1 form's projection.
+
+use super::{EngineError, System};
+use crate::constraint::ConstraintContext;
+
+impl System {
+    pub(super) fn gather_constraint(&mut self, ci: usize) {
+        let s = &mut self.slots[ci];
+        for ((q, qd), &g) in s.q.iter_mut().zip(s.qd.iter_mut()).zip(&s.global) {
+            *q = self.q[g];
+            *qd = self.qd[g];
+        }
+    }
+
+    /// Evaluates residuals of cluster `k` into `cluster.c`; returns the max-norm and the worst constraint.
+    pub(super) fn cluster_residual(&mut self, k: usize, t: f64) -> (f64, usize) {
+        let mut worst = (0.0f64, usize::MAX);
+        for idx in 0..self.clusters[k].cons.len() {
+            let ci = self.clusters[k].cons[idx];
+            self.gather_constraint(ci);
+            let s = &mut self.slots[ci];
+            let ctx = ConstraintContext {
+                t,
+                q: &s.q,
+                qdot: &s.qd,
+                track: &self.track,
+            };
+            self.constraints[ci].residual_in_place(&ctx, &mut s.c);
+            let cl = &mut self.clusters[k];
+            for (a, &i) in s.rows.iter().enumerate() {
+                let v = s.c[i];
+                cl.c[s.eq_offset + a] = v;
+                // NaN-propagating max.
+                if v.is_nan() || v.abs() > worst.0 {
+                    worst = (v.abs(), ci);
+                }
+            }
+        }
+        if self.counting {
+            self.stats.constraint_evaluations += self.clusters[k].cons.len() as u64;
+        }
+        worst
+    }
+
+    /// Assembles `C_q` (and optionally `C_t`) of cluster `k` and factors `C_qD`.
+    pub(super) fn cluster_jacobian(
+        &mut self,
+        k: usize,
+        t: f64,
+        with_ct: bool,
+    ) -> Result<(), EngineError> {
+        {
+            let cl = &mut self.clusters[k];
+            cl.cq.fill(0.0);
+        }
+        for idx in 0..self.clusters[k].cons.len() {
+            let ci = self.clusters[k].cons[idx];
+            self.gather_constraint(ci);
+            let s = &mut self.slots[ci];
+            let ctx = ConstraintContext {
+                t,
+                q: &s.q,
+                qdot: &s.qd,
+                track: &self.track,
+            };
+            let con = &mut self.constraints[ci];
+            con.jacobian_in_place(&ctx, &mut s.jac);
+            if with_ct {
+                con.time_derivative_in_place(&ctx, &mut s.ct);
+            }
+            let cl = &mut self.clusters[k];
+            let m = cl.m;
+            let ma = s.rows.len();
+            if ma == s.m {
+                // All rows active (`rows` is then 0..m): contiguous columns.
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, v) in dst.iter_mut().zip(src) {
+                        *d += v;
+                    }
+                }
+            } else {
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                        *d += src[i];
+                    }
+                }
+            }
+            if with_ct {
+                for (a, &i) in s.rows.iter().enumerate() {
+                    cl.rhs[s.eq_offset + a] = s.ct[i];
+                }
+            }
+        }
+        if self.counting {
+            self.stats.constraint_jacobian_evaluations += self.clusters[k].cons.len() as u64;
+        }
+        if self.clusters[k].factor_dependent().is_err() {
+            let cl = &self.clusters[k];
+            let name = self.constraints[cl.cons[0]].name().to_string();
+            return Err(EngineError::Singular {
+                time: t,
+                constraint: name,
+                what: "constraint Jacobian w.r.t. the dependent coordinates".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Newton on the dependent coordinates of cluster `k`; leaves `C_qD`
+    /// factored at the solution.
+    pub(super) fn solve_positions(
+        &mut self,
+        k: usize,
+        t: f64,
+        max_iter: usize,
+    ) -> Result<(), EngineError> {
+        if self.clusters[k].m == 0 {
+            return Ok(());
+        }
+        let tol = self.options.newton_tol;
+        let mut it = 0;
+        // Simplified Newton: start with the factorisation left by the previous
+        // evaluation (at a nearby state); refresh it when the contraction is poor.
+        let mut fresh = !self.clusters[k].lu_valid;
+        let mut prev = f64::INFINITY;
+        loop {
+            let (rn, worst) = self.cluster_residual(k, t);
+            if rn <= tol {
+                break;
+            }
+            if it >= max_iter || !rn.is_finite() {
+                if self.counting {
+                    self.stats.newton_failures += 1;
+                }
+                self.clusters[k].lu_valid = false;
+                return Err(EngineError::ConstraintNewton {
+                    time: t,
+                    constraint: self.constraints[worst.min(self.constraints.len() - 1)]
+                        .name()
+                        .to_string(),
+                    residual: rn,
+                    iterations: it,
+                });
+            }
+            if fresh || rn > 0.25 * prev {
+                self.cluster_jacobian(k, t, false)?;
+                fresh = false;
+            }
+            prev = rn;
+            let cl = &mut self.clusters[k];
+            let m = cl.m;
+            for i in 0..m {
+                cl.rhs[i] = -cl.c[i];
+            }
+            cl.solve_dependent();
+            for (j, &dj) in cl.dep.iter().enumerate() {
+                self.q[cl.coords[dj]] += cl.rhs[j];
+            }
+            it += 1;
+            if self.counting {
+                self.stats.newton_iterations += 1;
+            }
+        }
+        let r = self.cluster_jacobian(k, t, true);
+        self.clusters[k].lu_valid = r.is_ok();
+        r
+    }
+
+    /// Dependent velocities of cluster `k` from `C_q qdot + C_t = 0` (after
+    /// [`Self::solve_positions`], which leaves `C_t` in `rhs`).
+    pub(super) fn solve_velocities(&mut self, k: usize, _t: f64) {
+        let cl = &mut self.clusters[k];
+        let m = cl.m;
+        if m == 0 {
+            return;
+        }
+        for i in 0..m {
+            let mut s = cl.rhs[i];
+            for &ij in &cl.ind {
+                s += cl.cq[i + ij * m] * self.qd[cl.coords[ij]];
+            }
+            cl.rhs[i] = -s;
+        }
+        cl.solve_dependent();
+        for (j, &dj) in cl.dep.iter().enumerate() {
+            self.qd[cl.coords[dj]] = cl.rhs[j];
+        }
+    }
+
+    pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
+        for idx in 0..self.clusters[k].cons.len() {
+            let ci = self.clusters[k].cons[idx];
+            self.gather_constraint(ci);
+            let s = &mut self.slots[ci];
+            let ctx = ConstraintContext {
+                t,
+                q: &s.q,
+                qdot: &s.qd,
+                track: &self.track,
+            };
+            self.constraints[ci].gamma_in_place(&ctx, &mut s.scratch, &mut s.gamma);
+            let cl = &mut self.clusters[k];
+            for (a, &i) in s.rows.iter().enumerate() {
+                cl.gamma[s.eq_offset + a] = s.gamma[i];
+            }
+        }
+    }
+
+    /// Assembles `C_q` of cluster `k` without factoring (index-1 form).
+    pub(super) fn cluster_jacobian_only(&mut self, k: usize, t: f64) {
+        self.clusters[k].cq.fill(0.0);
+        for idx in 0..self.clusters[k].cons.len() {
+            let ci = self.clusters[k].cons[idx];
+            self.gather_constraint(ci);
+            let s = &mut self.slots[ci];
+            let ctx = ConstraintContext {
+                t,
+                q: &s.q,
+                qdot: &s.qd,
+                track: &self.track,
+            };
+            self.constraints[ci].jacobian_in_place(&ctx, &mut s.jac);
+            let cl = &mut self.clusters[k];
+            let m = cl.m;
+            let ma = s.rows.len();
+            if ma == s.m {
+                // All rows active (`rows` is then 0..m): contiguous columns.
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, v) in dst.iter_mut().zip(src) {
+                        *d += v;
+                    }
+                }
+            } else {
+                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
+                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
+                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
+                        *d += src[i];
+                    }
+                }
+            }
+        }
+        if self.counting {
+            self.stats.constraint_jacobian_evaluations += self.clusters[k].cons.len() as u64;
+        }
+    }
+
+    /// Index-1 form: projects the coordinates of `x` onto `C = 0` (Newton on
+    /// the dependent coordinates) and the velocities onto `C_q qdot + C_t = 0`.
+    pub(super) fn project_in_place(&mut self, t: f64, x: &mut [f64]) -> Result<(), EngineError> {
+        let ns = self.state_coords.len();
+        for (k, &g) in self.state_coords.iter().enumerate() {
+            self.q[g] = x[k];
+            self.qd[g] = x[ns + k];
+        }
+        for k in 0..self.clusters.len() {
+            if self.clusters[k].m == 0 {
+                continue;
+            }
+            self.solve_positions(k, t, self.options.newton_max_iter)?;
+            self.solve_velocities(k, t);
+        }
+        self.state_from_coordinates_in_place(x);
+        Ok(())
+    }
+}

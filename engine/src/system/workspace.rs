@@ -1,0 +1,298 @@
+//! Work buffers allocated at build time: per constraint its maps and
+//! evaluation buffers, per cluster its dense matrices, with the
+//! factorisation of `C_qD` (unit rows eliminated) and its solves.
+
+use integrators::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
+
+use super::Formulation;
+use crate::constraint::ConstraintScratch;
+
+/// Per-constraint maps and buffers.
+pub(super) struct ConstraintSlot {
+    /// Local index -> global q index.
+    pub(super) global: Vec<usize>,
+    /// Local index -> cluster-local index.
+    pub(super) cluster_local: Vec<usize>,
+    /// Offset of its first active equation in the cluster's equations.
+    pub(super) eq_offset: usize,
+    /// Number of equations (active or not: its multipliers' count).
+    pub(super) m: usize,
+    /// Its active equations (all unless a unilateral row is released).
+    pub(super) rows: Vec<usize>,
+    pub(super) q: Vec<f64>,
+    pub(super) qd: Vec<f64>,
+    pub(super) c: Vec<f64>,
+    pub(super) jac: Vec<f64>,
+    pub(super) ct: Vec<f64>,
+    pub(super) gamma: Vec<f64>,
+    pub(super) scratch: ConstraintScratch,
+}
+
+/// A set of bodies linked by constraints, with its own dense work buffers.
+pub(super) struct Cluster {
+    pub(super) bodies: Vec<usize>,
+    /// Cluster-local -> global q index (bodies' 6 each, then extras).
+    pub(super) coords: Vec<usize>,
+    pub(super) cons: Vec<usize>,
+    pub(super) n: usize,
+    pub(super) m: usize,
+    pub(super) ni: usize,
+    /// Cluster-local indices of dependent coordinates (equation order).
+    pub(super) dep: Vec<usize>,
+    /// Cluster-local indices of independent coordinates.
+    pub(super) ind: Vec<usize>,
+    pub(super) c: Vec<f64>,
+    pub(super) cq: Vec<f64>,
+    /// Equations (= dependent indices) `mr..m` have a unit Jacobian row
+    /// ([`Constraint::has_unit_jacobian_row`]) and are eliminated: `lu`
+    /// factors `C_qD[..mr, ..mr]` only.
+    pub(super) mr: usize,
+    /// `C_qD[..mr, mr..m]` at the factorisation, `mr x (m - mr)` column-major.
+    pub(super) coupling: Vec<f64>,
+    pub(super) lu: Vec<f64>,
+    pub(super) piv: Vec<usize>,
+    pub(super) rhs: Vec<f64>,
+    pub(super) gamma: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    pub(super) mb: Vec<f64>,
+    pub(super) mc: Vec<f64>,
+    pub(super) ctil: Vec<f64>,
+    pub(super) qv: Vec<f64>,
+    pub(super) mred: Vec<f64>,
+    pub(super) pivr: Vec<usize>,
+    pub(super) red: Vec<f64>,
+    pub(super) aug: Vec<f64>,
+    pub(super) piva: Vec<usize>,
+    pub(super) auxa: Vec<f64>,
+    /// Whether `lu` holds a factorisation of `C_qD` at a recent state.
+    pub(super) lu_valid: bool,
+}
+
+impl Cluster {
+    /// A cluster of `bodies` with local coordinates `coords` and constraints
+    /// `cons`; its equation layout is set by [`Cluster::set_layout`].
+    pub(super) fn new(bodies: Vec<usize>, coords: Vec<usize>, cons: Vec<usize>) -> Self {
+        let n = coords.len();
+        Self {
+            bodies,
+            coords,
+            cons,
+            n,
+            m: 0,
+            ni: 0,
+            dep: Vec::new(),
+            ind: Vec::new(),
+            c: Vec::new(),
+            cq: Vec::new(),
+            mr: 0,
+            coupling: Vec::new(),
+            lu: Vec::new(),
+            piv: Vec::new(),
+            rhs: Vec::new(),
+            gamma: Vec::new(),
+            b: Vec::new(),
+            mb: Vec::new(),
+            mc: vec![0.0; n],
+            ctil: vec![0.0; n],
+            qv: vec![0.0; n],
+            mred: Vec::new(),
+            pivr: Vec::new(),
+            red: Vec::new(),
+            aug: Vec::new(),
+            piva: Vec::new(),
+            auxa: Vec::new(),
+            lu_valid: false,
+        }
+    }
+
+    /// Sets `m` active equations (the first `mr` not unit rows) with the
+    /// cluster-local dependent coordinates `dep`, and sizes the buffers.
+    pub(super) fn set_layout(
+        &mut self,
+        m: usize,
+        mr: usize,
+        dep: Vec<usize>,
+        formulation: Formulation,
+    ) {
+        let n = self.n;
+        let ind: Vec<usize> = (0..n).filter(|i| !dep.contains(i)).collect();
+        let ni = ind.len();
+        let na = n + m;
+        self.m = m;
+        self.mr = mr;
+        self.dep = dep;
+        self.ind = ind;
+        self.ni = ni;
+        self.c = vec![0.0; m];
+        self.cq = vec![0.0; m * n];
+        self.coupling = vec![0.0; mr * (m - mr)];
+        self.lu = vec![0.0; mr * mr];
+        self.piv = vec![0; mr];
+        self.rhs = vec![0.0; m.max(n)];
+        self.gamma = vec![0.0; m];
+        self.b = vec![0.0; n * ni];
+        self.mb = vec![0.0; n * ni];
+        self.mred = vec![0.0; ni * ni];
+        self.pivr = vec![0; ni];
+        self.red = vec![0.0; ni];
+        self.aug = if formulation == Formulation::FullIndex1 {
+            vec![0.0; na * na]
+        } else {
+            Vec::new()
+        };
+        self.piva = vec![0; na];
+        self.auxa = vec![0.0; na];
+        self.lu_valid = false;
+    }
+
+    /// Factors `C_qD` (columns `dep` of `cq`) with its unit rows eliminated:
+    /// `C_qD = [[A, B], [0, I]]` (rows and columns `..mr`, then `mr..m`), so
+    /// only `A` is LU-factored and `B` is kept in `coupling`. Returns the
+    /// failing pivot on a singular `A`.
+    pub(super) fn factor_dependent(&mut self) -> Result<(), usize> {
+        let (m, mr) = (self.m, self.mr);
+        if mr == 0 {
+            // Unit rows only: C_qD = I.
+            return Ok(());
+        }
+        let (lu, coupling, cq) = (&mut self.lu, &mut self.coupling, &self.cq);
+        for (dst, &dj) in lu.chunks_exact_mut(mr).zip(&self.dep[..mr]) {
+            dst.copy_from_slice(&cq[dj * m..dj * m + mr]);
+        }
+        for (dst, &dj) in coupling.chunks_exact_mut(mr).zip(&self.dep[mr..]) {
+            dst.copy_from_slice(&cq[dj * m..dj * m + mr]);
+        }
+        lu_factor_in_place(lu, mr, &mut self.piv)
+    }
+
+    /// Solves `C_qD x = r` in place on `rhs[..m]` (equation-indexed `r`,
+    /// dependent-indexed `x`): `x_u = r_u`, `A x_a = r_a - B x_u`.
+    pub(super) fn solve_dependent(&mut self) {
+        let (m, mr) = (self.m, self.mr);
+        if mr == 0 {
+            return;
+        }
+        let (head, tail) = self.rhs[..m].split_at_mut(mr);
+        for (col, &xu) in self.coupling.chunks_exact(mr).zip(tail.iter()) {
+            for (r, c) in head.iter_mut().zip(col) {
+                *r -= c * xu;
+            }
+        }
+        lu_solve_in_place(&self.lu, mr, &self.piv, head);
+    }
+
+    /// Solves `C_qD^T y = r` in place on `rhs[..m]`: `A^T y_a = r_a`,
+    /// `y_u = r_u - B^T y_a`.
+    pub(super) fn solve_dependent_transpose(&mut self) {
+        let (m, mr) = (self.m, self.mr);
+        if mr == 0 {
+            return;
+        }
+        let (head, tail) = self.rhs[..m].split_at_mut(mr);
+        lu_solve_transpose_in_place(&self.lu, mr, &self.piv, head);
+        for (col, yu) in self.coupling.chunks_exact(mr).zip(tail.iter_mut()) {
+            let s: f64 = col.iter().zip(head.iter()).map(|(c, y)| c * y).sum();
+            *yu -= s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{
+        BodyHandle, Constraint, ConstraintContext, Coord, Gravity, LocalCoord,
+        PrescribedCoordinate, RigidBody, SystemBuilder,
+    };
+    use wheel_rail::track::TrackBuilder;
+
+    /// `z - a sin(k s) = 0`: a wavy rail under a body whose `s` is driven, so
+    /// the constraint couples to the eliminated unit row of the driving
+    /// constraint (dependent z).
+    struct WavyRail {
+        bodies: [BodyHandle; 1],
+        dep: [LocalCoord; 1],
+        a: f64,
+        k: f64,
+    }
+
+    impl Constraint for WavyRail {
+        fn name(&self) -> &str {
+            "wavy rail"
+        }
+        fn bodies(&self) -> &[BodyHandle] {
+            &self.bodies
+        }
+        fn num_equations(&self) -> usize {
+            1
+        }
+        fn dependent(&self) -> &[LocalCoord] {
+            &self.dep
+        }
+        fn residual_in_place(&mut self, ctx: &ConstraintContext, c: &mut [f64]) {
+            c[0] = ctx.q[2] - self.a * (self.k * ctx.q[0]).sin();
+        }
+        fn jacobian_in_place(&mut self, ctx: &ConstraintContext, jac: &mut [f64]) {
+            jac[..6].fill(0.0);
+            jac[0] = -self.a * self.k * (self.k * ctx.q[0]).cos();
+            jac[2] = 1.0;
+        }
+    }
+
+    /// The driving row is eliminated from the cluster factorisation
+    /// ([`Constraint::has_unit_jacobian_row`](crate::Constraint::has_unit_jacobian_row)); with a constraint coupled to the
+    /// driven `s`, positions, velocities, accelerations and both multipliers
+    /// must still be the analytic ones: z = a sin(k s), zdd = -a k^2 V^2 sin(k s),
+    /// lambda_w = -m (g + zdd), lambda_d = a k cos(k s) lambda_w (Eq. 13 signs:
+    /// M qdd = Q - C_q^T lambda).
+    #[test]
+    fn eliminated_driving_row_keeps_the_analytic_motion_and_reactions() {
+        let (m, v, a, k, g, s0) = (800.0, 12.0, 0.01, 0.7, 9.81, 3.0);
+        let track = TrackBuilder::new().tangent(500.0).build().unwrap();
+        let mut b = SystemBuilder::new(track);
+        let body = b.add_body(
+            RigidBody::new("cart", m, [10.0, 20.0, 30.0]),
+            [s0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [v, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        b.add_force(Gravity::standard(vec![body]));
+        // Driving first: the engine must reorder it behind the coupled row.
+        let drive = b.add_constraint(PrescribedCoordinate::driving(body, s0, v));
+        let wavy = b.add_constraint(WavyRail {
+            bodies: [body],
+            dep: [LocalCoord::Body {
+                slot: 0,
+                coord: Coord::Z,
+            }],
+            a,
+            k,
+        });
+        let mut sys = b.build().unwrap();
+        let x0 = sys.initial_state(0.0).unwrap();
+        for t in [0.0, 0.37] {
+            sys.evaluate_for_output(t, &x0).unwrap();
+            let s = s0 + v * t;
+            let (sn, cs) = (k * s).sin_cos();
+            let (q, qd, qdd) = (sys.q(), sys.qdot(), sys.qddot());
+            assert!((q[0] - s).abs() < 1e-12, "s {} vs {s}", q[0]);
+            assert!((q[2] - a * sn).abs() < 1e-12, "z {}", q[2]);
+            assert!((qd[0] - v).abs() < 1e-12 && (qd[2] - a * k * v * cs).abs() < 1e-10);
+            let zdd = -a * k * k * v * v * sn;
+            assert!(
+                qdd[0].abs() < 1e-9 && (qdd[2] - zdd).abs() < 1e-8,
+                "qdd {qdd:?}"
+            );
+            let lw = -m * (g + zdd);
+            let lam_w = sys.reactions(wavy)[0];
+            let lam_d = sys.reactions(drive)[0];
+            assert!(
+                (lam_w - lw).abs() < 1e-8 * m * g,
+                "lambda_w {lam_w} vs {lw}"
+            );
+            let ld = a * k * cs * lw;
+            assert!(
+                (lam_d - ld).abs() < 1e-8 * m * g,
+                "lambda_d {lam_d} vs {ld}"
+            );
+        }
+    }
+}
