@@ -226,7 +226,7 @@ impl System {
         t: f64,
     ) -> Result<(), EngineError> {
         if self.clusters[k].m > 0 {
-            self.cluster_jacobian_only(k, t);
+            self.assemble_jacobian(k, t, false);
             self.cluster_gamma(k, t);
         }
         let cl = &mut self.clusters[k];
@@ -287,51 +287,14 @@ impl System {
             self.stats.rhs_evaluations += 1;
         }
         let ns = self.state_coords.len();
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            self.q[g] = x[k];
-            self.qd[g] = x[ns + k];
-        }
+        self.scatter_state(x);
         if self.options.formulation == Formulation::Partitioned {
-            let dt = t - self.t_acc;
-            for k in 0..self.clusters.len() {
-                if self.clusters[k].m == 0 {
-                    continue;
-                }
-                if predict {
-                    let cl = &self.clusters[k];
-                    for &dj in &cl.dep {
-                        let g = cl.coords[dj];
-                        self.q[g] =
-                            self.q_acc[g] + dt * (self.qd_acc[g] + 0.5 * dt * self.qdd_acc[g]);
-                    }
-                }
-                self.solve_positions(k, t, self.options.newton_max_iter)?;
-                self.solve_velocities(k, t);
-            }
+            self.solve_clusters(t, self.options.newton_max_iter, predict)?;
         }
-        for b in 0..self.bodies.len() {
-            self.kin[b].update(
-                &self.track,
-                &self.q[6 * b..6 * b + 6],
-                &self.qd[6 * b..6 * b + 6],
-            );
-            self.wrenches.kin_rot[b] = self.kin[b].rotation;
-        }
+        self.update_body_kinematics();
         self.wrenches.clear();
         {
-            let ctx = ForceContext {
-                t,
-                q: &self.q,
-                qdot: &self.qd,
-                bodies: &self.bodies,
-                kin: &self.kin,
-                track: &self.track,
-                reactions: &self.lambda_accepted,
-                reaction_offsets: &self.reaction_offsets,
-                row_active: &self.row_active,
-                extra_offsets: &self.extra_bounds,
-                states: &[],
-            };
+            let ctx = force_context!(self, t);
             for (i, f) in self.forces.iter_mut().enumerate() {
                 if self.state_offsets[i] == self.state_offsets[i + 1] {
                     f.add_forces_in_place(&ctx, &mut self.wrenches)?;
@@ -357,6 +320,19 @@ impl System {
         Ok(())
     }
 
+    /// Body kinematics of every body at the current `q` and `qdot` (and the
+    /// rotations the wrenches are resolved with).
+    pub(super) fn update_body_kinematics(&mut self) {
+        for b in 0..self.bodies.len() {
+            self.kin[b].update(
+                &self.track,
+                &self.q[6 * b..6 * b + 6],
+                &self.qd[6 * b..6 * b + 6],
+            );
+            self.wrenches.kin_rot[b] = self.kin[b].rotation;
+        }
+    }
+
     /// Evaluates the force elements that own internal states (after the
     /// others, in [`Self::evaluate`]): reads their states from `z` (or sets
     /// them to rest when initialising) and collects their rates.
@@ -380,19 +356,7 @@ impl System {
         } else {
             self.z.copy_from_slice(z);
         }
-        let ctx = ForceContext {
-            t,
-            q: &self.q,
-            qdot: &self.qd,
-            bodies: &self.bodies,
-            kin: &self.kin,
-            track: &self.track,
-            reactions: &self.lambda_accepted,
-            reaction_offsets: &self.reaction_offsets,
-            row_active: &self.row_active,
-            extra_offsets: &self.extra_bounds,
-            states: &[],
-        };
+        let ctx = force_context!(self, t);
         for (i, f) in self.forces.iter_mut().enumerate() {
             let r = self.state_offsets[i]..self.state_offsets[i + 1];
             if r.is_empty() {

@@ -110,19 +110,7 @@ impl System {
             self.kinematics_at(t, x)?;
         }
         self.stats.hook_calls += 1;
-        let ctx = ForceContext {
-            t,
-            q: &self.q,
-            qdot: &self.qd,
-            bodies: &self.bodies,
-            kin: &self.kin,
-            track: &self.track,
-            reactions: &self.lambda_accepted,
-            reaction_offsets: &self.reaction_offsets,
-            row_active: &self.row_active,
-            extra_offsets: &self.extra_bounds,
-            states: &[],
-        };
+        let ctx = force_context!(self, t);
         for &i in &self.hook_elements {
             let c = ForceContext {
                 states: &self.z[self.state_offsets[i]..self.state_offsets[i + 1]],
@@ -138,28 +126,12 @@ impl System {
     /// values), without forces.
     pub(super) fn kinematics_at(&mut self, t: f64, x: &[f64]) -> Result<(), EngineError> {
         let ns = self.state_coords.len();
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            self.q[g] = x[k];
-            self.qd[g] = x[ns + k];
-        }
+        self.scatter_state(x);
         self.z.copy_from_slice(&x[2 * ns..]);
         if self.options.formulation == Formulation::Partitioned {
-            for k in 0..self.clusters.len() {
-                if self.clusters[k].m == 0 {
-                    continue;
-                }
-                self.solve_positions(k, t, self.options.newton_max_iter)?;
-                self.solve_velocities(k, t);
-            }
+            self.solve_clusters(t, self.options.newton_max_iter, false)?;
         }
-        for b in 0..self.bodies.len() {
-            self.kin[b].update(
-                &self.track,
-                &self.q[6 * b..6 * b + 6],
-                &self.qd[6 * b..6 * b + 6],
-            );
-            self.wrenches.kin_rot[b] = self.kin[b].rotation;
-        }
+        self.update_body_kinematics();
         self.last_t = t;
         Ok(())
     }

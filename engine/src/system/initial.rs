@@ -14,10 +14,7 @@ impl System {
     /// step, and returns the integrator's initial state.
     pub fn initial_state(&mut self, t0: f64) -> Result<Vec<f64>, EngineError> {
         let mut x = vec![0.0; self.dim()];
-        for k in 0..self.clusters.len() {
-            self.solve_positions(k, t0, self.options.init_max_iter)?;
-            self.solve_velocities(k, t0);
-        }
+        self.solve_clusters(t0, self.options.init_max_iter, false)?;
         self.state_from_coordinates_in_place(&mut x);
         let mut dx = vec![0.0; x.len()];
         // Internal states start at rest for the initial configuration.
@@ -67,10 +64,7 @@ impl System {
             .collect::<Result<_, _>>()?;
         let mut x = vec![0.0; self.dim()];
         let mut dx = vec![0.0; self.dim()];
-        for k in 0..self.clusters.len() {
-            self.solve_positions(k, t, self.options.init_max_iter)?;
-            self.solve_velocities(k, t);
-        }
+        self.solve_clusters(t, self.options.init_max_iter, false)?;
         self.state_from_coordinates_in_place(&mut x);
         // Internal states at rest for each trial configuration.
         let mut acc = |sys: &mut Self, x: &[f64], out: &mut Vec<f64>| -> Result<(), EngineError> {

@@ -68,6 +68,28 @@ use crate::constraint::{Constraint, ConstraintHandle};
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceHandle, OutputName};
 
+/// The [`ForceContext`] of a [`System`] at time `t` (no internal states),
+/// written as a macro so that it borrows only the fields it reads: the
+/// force elements and the wrenches stay free to be borrowed mutably beside
+/// it (`force_context!(self, t)`).
+macro_rules! force_context {
+    ($sys:expr, $t:expr) => {
+        $crate::force::ForceContext {
+            t: $t,
+            q: &$sys.q,
+            qdot: &$sys.qd,
+            bodies: &$sys.bodies,
+            kin: &$sys.kin,
+            track: &$sys.track,
+            reactions: &$sys.lambda_accepted,
+            reaction_offsets: &$sys.reaction_offsets,
+            row_active: &$sys.row_active,
+            extra_offsets: &$sys.extra_bounds,
+            states: &[],
+        }
+    };
+}
+
 mod builder;
 mod clustering;
 mod dynamics;
@@ -418,19 +440,7 @@ impl System {
     }
 
     fn force_context(&self, t: f64) -> ForceContext<'_> {
-        ForceContext {
-            t,
-            q: &self.q,
-            qdot: &self.qd,
-            bodies: &self.bodies,
-            kin: &self.kin,
-            track: &self.track,
-            reactions: &self.lambda_accepted,
-            reaction_offsets: &self.reaction_offsets,
-            row_active: &self.row_active,
-            extra_offsets: &self.extra_bounds,
-            states: &[],
-        }
+        force_context!(self, t)
     }
 
     /// Builds the state vector `[q_state, qdot_state, z]` from the current

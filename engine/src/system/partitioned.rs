@@ -6,6 +6,20 @@
 use super::{EngineError, System};
 use crate::constraint::ConstraintContext;
 
+/// What [`System::evaluate_constraint`] computes into a constraint's slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ConstraintEval {
+    /// The residual `C` (into the slot's `c`).
+    Residual,
+    /// The Jacobian `C_q` (into `jac`), and `C_t` (into `ct`) with `with_ct`.
+    Jacobian {
+        /// Whether `C_t` is evaluated too.
+        with_ct: bool,
+    },
+    /// `gamma` of `C_q qddot = gamma` (into `gamma`).
+    Gamma,
+}
+
 impl System {
     pub(super) fn gather_constraint(&mut self, ci: usize) {
         let s = &mut self.slots[ci];
@@ -15,20 +29,37 @@ impl System {
         }
     }
 
+    /// Gathers constraint `ci`'s coordinates and velocities into its slot
+    /// and evaluates `what` there at time `t` (all its rows, active or not).
+    pub(super) fn evaluate_constraint(&mut self, ci: usize, t: f64, what: ConstraintEval) {
+        self.gather_constraint(ci);
+        let s = &mut self.slots[ci];
+        let ctx = ConstraintContext {
+            t,
+            q: &s.q,
+            qdot: &s.qd,
+            track: &self.track,
+        };
+        let con = &mut self.constraints[ci];
+        match what {
+            ConstraintEval::Residual => con.residual_in_place(&ctx, &mut s.c),
+            ConstraintEval::Jacobian { with_ct } => {
+                con.jacobian_in_place(&ctx, &mut s.jac);
+                if with_ct {
+                    con.time_derivative_in_place(&ctx, &mut s.ct);
+                }
+            }
+            ConstraintEval::Gamma => con.gamma_in_place(&ctx, &mut s.scratch, &mut s.gamma),
+        }
+    }
+
     /// Evaluates residuals of cluster `k` into `cluster.c`; returns the max-norm and the worst constraint.
     pub(super) fn cluster_residual(&mut self, k: usize, t: f64) -> (f64, usize) {
         let mut worst = (0.0f64, usize::MAX);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.gather_constraint(ci);
-            let s = &mut self.slots[ci];
-            let ctx = ConstraintContext {
-                t,
-                q: &s.q,
-                qdot: &s.qd,
-                track: &self.track,
-            };
-            self.constraints[ci].residual_in_place(&ctx, &mut s.c);
+            self.evaluate_constraint(ci, t, ConstraintEval::Residual);
+            let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             for (a, &i) in s.rows.iter().enumerate() {
                 let v = s.c[i];
@@ -52,53 +83,7 @@ impl System {
         t: f64,
         with_ct: bool,
     ) -> Result<(), EngineError> {
-        {
-            let cl = &mut self.clusters[k];
-            cl.cq.fill(0.0);
-        }
-        for idx in 0..self.clusters[k].cons.len() {
-            let ci = self.clusters[k].cons[idx];
-            self.gather_constraint(ci);
-            let s = &mut self.slots[ci];
-            let ctx = ConstraintContext {
-                t,
-                q: &s.q,
-                qdot: &s.qd,
-                track: &self.track,
-            };
-            let con = &mut self.constraints[ci];
-            con.jacobian_in_place(&ctx, &mut s.jac);
-            if with_ct {
-                con.time_derivative_in_place(&ctx, &mut s.ct);
-            }
-            let cl = &mut self.clusters[k];
-            let m = cl.m;
-            let ma = s.rows.len();
-            if ma == s.m {
-                // All rows active (`rows` is then 0..m): contiguous columns.
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, v) in dst.iter_mut().zip(src) {
-                        *d += v;
-                    }
-                }
-            } else {
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
-                        *d += src[i];
-                    }
-                }
-            }
-            if with_ct {
-                for (a, &i) in s.rows.iter().enumerate() {
-                    cl.rhs[s.eq_offset + a] = s.ct[i];
-                }
-            }
-        }
-        if self.counting {
-            self.stats.constraint_jacobian_evaluations += self.clusters[k].cons.len() as u64;
-        }
+        self.assemble_jacobian(k, t, with_ct);
         if self.clusters[k].factor_dependent().is_err() {
             let cl = &self.clusters[k];
             let name = self.constraints[cl.cons[0]].name().to_string();
@@ -195,15 +180,8 @@ impl System {
     pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.gather_constraint(ci);
-            let s = &mut self.slots[ci];
-            let ctx = ConstraintContext {
-                t,
-                q: &s.q,
-                qdot: &s.qd,
-                track: &self.track,
-            };
-            self.constraints[ci].gamma_in_place(&ctx, &mut s.scratch, &mut s.gamma);
+            self.evaluate_constraint(ci, t, ConstraintEval::Gamma);
+            let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             for (a, &i) in s.rows.iter().enumerate() {
                 cl.gamma[s.eq_offset + a] = s.gamma[i];
@@ -211,20 +189,15 @@ impl System {
         }
     }
 
-    /// Assembles `C_q` of cluster `k` without factoring (index-1 form).
-    pub(super) fn cluster_jacobian_only(&mut self, k: usize, t: f64) {
+    /// Assembles `C_q` of cluster `k` into its `cq` without factoring (the
+    /// active rows of its constraints), and with `with_ct` `C_t` into its
+    /// `rhs`.
+    pub(super) fn assemble_jacobian(&mut self, k: usize, t: f64, with_ct: bool) {
         self.clusters[k].cq.fill(0.0);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.gather_constraint(ci);
-            let s = &mut self.slots[ci];
-            let ctx = ConstraintContext {
-                t,
-                q: &s.q,
-                qdot: &s.qd,
-                track: &self.track,
-            };
-            self.constraints[ci].jacobian_in_place(&ctx, &mut s.jac);
+            self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct });
+            let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             let m = cl.m;
             let ma = s.rows.len();
@@ -244,27 +217,61 @@ impl System {
                     }
                 }
             }
+            if with_ct {
+                for (a, &i) in s.rows.iter().enumerate() {
+                    cl.rhs[s.eq_offset + a] = s.ct[i];
+                }
+            }
         }
         if self.counting {
             self.stats.constraint_jacobian_evaluations += self.clusters[k].cons.len() as u64;
         }
     }
 
-    /// Index-1 form: projects the coordinates of `x` onto `C = 0` (Newton on
-    /// the dependent coordinates) and the velocities onto `C_q qdot + C_t = 0`.
-    pub(super) fn project_in_place(&mut self, t: f64, x: &mut [f64]) -> Result<(), EngineError> {
+    /// Writes the state's coordinates and velocities (the first two blocks
+    /// of `x = [q_state, qdot_state, z]`) into the full `q` and `qdot`.
+    pub(super) fn scatter_state(&mut self, x: &[f64]) {
         let ns = self.state_coords.len();
         for (k, &g) in self.state_coords.iter().enumerate() {
             self.q[g] = x[k];
             self.qd[g] = x[ns + k];
         }
+    }
+
+    /// Dependent coordinates (Newton, at most `max_iter` iterations) and
+    /// velocities of every cluster with equations at time `t`; with
+    /// `predict` the Newton starts from the second-order prediction from
+    /// the last accepted step (module docs), otherwise from the current
+    /// values.
+    pub(super) fn solve_clusters(
+        &mut self,
+        t: f64,
+        max_iter: usize,
+        predict: bool,
+    ) -> Result<(), EngineError> {
+        let dt = t - self.t_acc;
         for k in 0..self.clusters.len() {
             if self.clusters[k].m == 0 {
                 continue;
             }
-            self.solve_positions(k, t, self.options.newton_max_iter)?;
+            if predict {
+                let cl = &self.clusters[k];
+                for &dj in &cl.dep {
+                    let g = cl.coords[dj];
+                    self.q[g] = self.q_acc[g] + dt * (self.qd_acc[g] + 0.5 * dt * self.qdd_acc[g]);
+                }
+            }
+            self.solve_positions(k, t, max_iter)?;
             self.solve_velocities(k, t);
         }
+        Ok(())
+    }
+
+    /// Index-1 form: projects the coordinates of `x` onto `C = 0` (Newton on
+    /// the dependent coordinates) and the velocities onto `C_q qdot + C_t = 0`.
+    pub(super) fn project_in_place(&mut self, t: f64, x: &mut [f64]) -> Result<(), EngineError> {
+        self.scatter_state(x);
+        self.solve_clusters(t, self.options.newton_max_iter, false)?;
         self.state_from_coordinates_in_place(x);
         Ok(())
     }

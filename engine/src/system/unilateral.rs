@@ -37,7 +37,8 @@ use nalgebra::Vector6;
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
 
 use super::System;
-use crate::constraint::{ConstraintContext, ConstraintHandle, UnilateralLaw};
+use super::partitioned::ConstraintEval;
+use crate::constraint::{ConstraintHandle, UnilateralLaw};
 use crate::error::EngineError;
 
 /// Penetration of a released row's gap beyond which it counts as landed, m
@@ -137,15 +138,7 @@ impl System {
     /// Evaluates constraint `ci`'s full residual (active or not) at the
     /// current coordinates into its slot.
     fn constraint_residual_now(&mut self, ci: usize) {
-        self.gather_constraint(ci);
-        let s = &mut self.slots[ci];
-        let ctx = ConstraintContext {
-            t: self.last_t,
-            q: &s.q,
-            qdot: &s.qd,
-            track: &self.track,
-        };
-        self.constraints[ci].residual_in_place(&ctx, &mut s.c);
+        self.evaluate_constraint(ci, self.last_t, ConstraintEval::Residual);
     }
 
     /// The switch indicator of unilateral row `u` at the last evaluation:
@@ -213,25 +206,49 @@ impl System {
         }
     }
 
-    fn body_q_of(&self, ci: usize) -> [f64; 6] {
+    /// An event of `kind` on row `row` of constraint `ci` at `t` with the
+    /// constraint's first body's current coordinates, every measured value
+    /// 0 and the row attached (the caller sets what it measured).
+    fn event_at(
+        &self,
+        t: f64,
+        ci: usize,
+        row: usize,
+        kind: UnilateralEventKind,
+    ) -> UnilateralEvent {
         let b = self.constraints[ci].bodies()[0].0;
-        std::array::from_fn(|i| self.q[6 * b + i])
+        UnilateralEvent {
+            time: t,
+            constraint: ConstraintHandle(ci),
+            constraint_name: self.constraints[ci].name().to_string(),
+            row,
+            kind,
+            body_q: std::array::from_fn(|i| self.q[6 * b + i]),
+            tension: 0.0,
+            approach_speed: 0.0,
+            rebound_speed: 0.0,
+            peak_gap: 0.0,
+            flight_time: 0.0,
+            attached: true,
+        }
+    }
+
+    /// Releases unilateral row `u` at `t`: deactivates it, rebuilds the
+    /// layout and starts its flight (peak gap 0, release time `t`).
+    fn deactivate_row(&mut self, t: f64, u: usize) -> Result<(), EngineError> {
+        let (ci, row) = (self.unilateral[u].constraint, self.unilateral[u].row);
+        self.constraints[ci].set_row_active(row, false);
+        self.layout()?;
+        self.unilateral[u].peak_gap = 0.0;
+        self.unilateral[u].released_at = t;
+        Ok(())
     }
 
     /// Rate of constraint `ci`'s row `row`, `(C_q qdot + C_t)_row`, at the
     /// current coordinates and velocities.
     fn row_rate(&mut self, ci: usize, row: usize) -> f64 {
-        self.gather_constraint(ci);
-        let s = &mut self.slots[ci];
-        let ctx = ConstraintContext {
-            t: self.last_t,
-            q: &s.q,
-            qdot: &s.qd,
-            track: &self.track,
-        };
-        let con = &mut self.constraints[ci];
-        con.jacobian_in_place(&ctx, &mut s.jac);
-        con.time_derivative_in_place(&ctx, &mut s.ct);
+        self.evaluate_constraint(ci, self.last_t, ConstraintEval::Jacobian { with_ct: true });
+        let s = &self.slots[ci];
         let m = s.m;
         let mut v = s.ct[row];
         for (j, qd) in s.qd.iter().enumerate() {
@@ -257,25 +274,15 @@ impl System {
         };
         let tension = self.lambda[mult];
         let rate = self.row_rate(ci, row);
-        self.constraints[ci].set_row_active(row, false);
-        self.layout()?;
-        self.unilateral[u].peak_gap = 0.0;
-        self.unilateral[u].released_at = t;
+        self.deactivate_row(t, u)?;
         let x = self.restart_state(t)?;
-        self.events.push(UnilateralEvent {
-            time: t,
-            constraint: ConstraintHandle(ci),
-            constraint_name: self.constraints[ci].name().to_string(),
-            row,
-            kind: super::UnilateralEventKind::Release,
-            body_q: self.body_q_of(ci),
+        let event = UnilateralEvent {
             tension,
             approach_speed: rate,
-            rebound_speed: 0.0,
-            peak_gap: 0.0,
-            flight_time: 0.0,
             attached: false,
-        });
+            ..self.event_at(t, ci, row, UnilateralEventKind::Release)
+        };
+        self.events.push(event);
         Ok(x)
     }
 
@@ -351,27 +358,19 @@ impl System {
             (r.peak_gap, r.released_at)
         };
         if rebound {
-            self.constraints[ci].set_row_active(row, false);
-            self.layout()?;
-            self.unilateral[u].peak_gap = 0.0;
-            self.unilateral[u].released_at = t;
+            self.deactivate_row(t, u)?;
         }
         let after = self.row_rate(ci, row);
         let x = self.restart_state(t)?;
-        self.events.push(UnilateralEvent {
-            time: t,
-            constraint: ConstraintHandle(ci),
-            constraint_name: self.constraints[ci].name().to_string(),
-            row,
-            kind: super::UnilateralEventKind::Landing,
-            body_q: self.body_q_of(ci),
-            tension: 0.0,
+        let event = UnilateralEvent {
             approach_speed: approach,
             rebound_speed: after,
             peak_gap: peak,
             flight_time: if since.is_nan() { 0.0 } else { t - since },
             attached: !rebound,
-        });
+            ..self.event_at(t, ci, row, UnilateralEventKind::Landing)
+        };
+        self.events.push(event);
         // A plastic landing whose reaction already pulls separates at once
         // (zero relative velocity, positive relative acceleration).
         if !rebound && self.lambda[mult] > law.release_tension {
