@@ -322,6 +322,7 @@ impl System {
 
     /// Body kinematics of every body at the current `q` and `qdot` (and the
     /// rotations the wrenches are resolved with).
+    #[inline(always)]
     pub(super) fn update_body_kinematics(&mut self) {
         for b in 0..self.bodies.len() {
             self.kin[b].update(

@@ -31,6 +31,9 @@ impl System {
 
     /// Gathers constraint `ci`'s coordinates and velocities into its slot
     /// and evaluates `what` there at time `t` (all its rows, active or not).
+    /// Inlined: `what` is a constant at every call, so each caller keeps
+    /// only its own branch.
+    #[inline(always)]
     pub(super) fn evaluate_constraint(&mut self, ci: usize, t: f64, what: ConstraintEval) {
         self.gather_constraint(ci);
         let s = &mut self.slots[ci];
@@ -230,6 +233,7 @@ impl System {
 
     /// Writes the state's coordinates and velocities (the first two blocks
     /// of `x = [q_state, qdot_state, z]`) into the full `q` and `qdot`.
+    #[inline(always)]
     pub(super) fn scatter_state(&mut self, x: &[f64]) {
         let ns = self.state_coords.len();
         for (k, &g) in self.state_coords.iter().enumerate() {
@@ -243,6 +247,7 @@ impl System {
     /// `predict` the Newton starts from the second-order prediction from
     /// the last accepted step (module docs), otherwise from the current
     /// values.
+    #[inline(always)]
     pub(super) fn solve_clusters(
         &mut self,
         t: f64,

@@ -149,6 +149,7 @@ impl Cluster {
     /// `C_qD = [[A, B], [0, I]]` (rows and columns `..mr`, then `mr..m`), so
     /// only `A` is LU-factored and `B` is kept in `coupling`. Returns the
     /// failing pivot on a singular `A`.
+    #[inline]
     pub(super) fn factor_dependent(&mut self) -> Result<(), usize> {
         let (m, mr) = (self.m, self.mr);
         if mr == 0 {
@@ -167,6 +168,7 @@ impl Cluster {
 
     /// Solves `C_qD x = r` in place on `rhs[..m]` (equation-indexed `r`,
     /// dependent-indexed `x`): `x_u = r_u`, `A x_a = r_a - B x_u`.
+    #[inline]
     pub(super) fn solve_dependent(&mut self) {
         let (m, mr) = (self.m, self.mr);
         if mr == 0 {
@@ -183,6 +185,7 @@ impl Cluster {
 
     /// Solves `C_qD^T y = r` in place on `rhs[..m]`: `A^T y_a = r_a`,
     /// `y_u = r_u - B^T y_a`.
+    #[inline]
     pub(super) fn solve_dependent_transpose(&mut self) {
         let (m, mr) = (self.m, self.mr);
         if mr == 0 {
