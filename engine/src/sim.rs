@@ -417,7 +417,6 @@ fn find_joint_crossing<I: Integrator<System>>(
     if joints.is_empty() {
         return Ok(None);
     }
-    let (t0, t1) = (integ.t_previous(), integ.t());
     let nb = s_prev.len();
     let mut best: Option<(f64, usize)> = None;
     for b in 0..nb {
@@ -429,26 +428,7 @@ fn find_joint_crossing<I: Integrator<System>>(
             .find(|&j| (s0 < j && j <= s1) || (s1 <= j && j < s0));
         let Some(sj) = crossed else { continue };
         let dir = if s1 >= s0 { 1.0 } else { -1.0 };
-        let (mut lo, mut hi) = (t0, t1);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            integ
-                .interpolate_in_place(mid, x)
-                .map_err(|e| EngineError::Integrator {
-                    time: mid,
-                    reason: e.to_string(),
-                })?;
-            integ.problem_mut().evaluate_for_output(mid, x)?;
-            let s = integ.problem().q()[6 * b];
-            if dir * (s - sj) >= 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let hi = bisect_last_step(integ, x, |sys| dir * (sys.q()[6 * b] - sj) >= 0.0)?;
         if best.is_none_or(|(tb, _)| hi < tb) {
             best = Some((hi, b));
         }
@@ -523,9 +503,30 @@ fn locate_unilateral<I: Integrator<System>>(
     x: &mut [f64],
     row_now: usize,
 ) -> Result<(f64, usize), EngineError> {
-    let (t0, t1) = (integ.t_previous(), integ.t());
-    let (mut lo, mut hi) = (t0, t1);
     let mut row = row_now;
+    let hi = bisect_last_step(integ, x, |sys| match sys.pending_unilateral() {
+        Some(u) => {
+            row = u;
+            true
+        }
+        None => false,
+    })?;
+    Ok((hi, row))
+}
+
+/// Bisection on the dense output of the last step `(t_previous, t]` for
+/// the earliest time at which `passed` holds (it holds at `t`, not at
+/// `t_previous`): the system is evaluated at each midpoint
+/// ([`System::evaluate_for_output`]) and `passed` is asked there; at most 60
+/// halvings, fewer when the interval reaches round-off. Returns the upper
+/// end of the final interval (where `passed` holds); `x` holds the last
+/// midpoint's state.
+fn bisect_last_step<I: Integrator<System>>(
+    integ: &mut I,
+    x: &mut [f64],
+    mut passed: impl FnMut(&mut System) -> bool,
+) -> Result<f64, EngineError> {
+    let (mut lo, mut hi) = (integ.t_previous(), integ.t());
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
@@ -538,15 +539,13 @@ fn locate_unilateral<I: Integrator<System>>(
                 reason: e.to_string(),
             })?;
         integ.problem_mut().evaluate_for_output(mid, x)?;
-        match integ.problem_mut().pending_unilateral() {
-            Some(u) => {
-                hi = mid;
-                row = u;
-            }
-            None => lo = mid,
+        if passed(integ.problem_mut()) {
+            hi = mid;
+        } else {
+            lo = mid;
         }
     }
-    Ok((hi, row))
+    Ok(hi)
 }
 
 /// [`run_integrator`]'s loop, ending at the end time or at the first
