@@ -2,7 +2,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{Anchor, apply_torque, check_axes, coupled_bodies, non_negative, relative_rotation};
+use super::{
+    Anchor, apply_torque, check_axes, coupled_bodies, end1_on_body, non_negative, relative_rotation,
+};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -49,12 +51,7 @@ impl AntiRollBar {
         non_negative(&name, "stiffness", stiffness)?;
         non_negative(&name, "damping", damping)?;
         check_axes(&name, &axes)?;
-        if end1.body().is_none() {
-            return Err(EngineError::InvalidModel {
-                field: format!("suspension element '{name}' end 1"),
-                message: "must be on a body (put the track at end 2)".into(),
-            });
-        }
+        end1_on_body(&name, &end1)?;
         Ok(Self {
             bodies: coupled_bodies(&[end1, end2], None),
             name,

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::{Anchor, Attachment, apply_force, apply_torque, coupled_bodies};
+use super::{Anchor, Attachment, apply_force, apply_torque, coupled_bodies, end1_on_body};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ElementFrame, ForceContext, ForceElement, OutputName};
@@ -172,12 +172,7 @@ impl BumpStop {
                 ),
             });
         }
-        if end1.anchor.body().is_none() {
-            return Err(EngineError::InvalidModel {
-                field: format!("suspension element '{name}' end 1"),
-                message: "must be on a body (put the track at end 2)".into(),
-            });
-        }
+        end1_on_body(&name, &end1.anchor)?;
         Ok(Self {
             bodies: coupled_bodies(&[end1.anchor, end2.anchor], Some(&frame)),
             name,

@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::{
     Anchor, Attachment, apply_force, apply_torque, check_axes, check_vector, coupled_bodies,
-    frame_omega, relative_rotation,
+    end1_on_body, frame_omega, relative_rotation,
 };
 use crate::body::BodyHandle;
 use crate::error::EngineError;
@@ -128,12 +128,7 @@ impl GeneralBushing {
         params: BushingParameters,
     ) -> Result<Self, EngineError> {
         let name = name.into();
-        if end1.anchor.body().is_none() {
-            return Err(EngineError::InvalidModel {
-                field: format!("suspension element '{name}' end 1"),
-                message: "must be on a body (put the track at end 2)".into(),
-            });
-        }
+        end1_on_body(&name, &end1.anchor)?;
         let p = &params;
         for (what, v, sign) in [
             ("stiffness", &p.stiffness, true),

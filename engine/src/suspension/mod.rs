@@ -212,9 +212,66 @@ impl Attachment {
     }
 }
 
-/// `(tension F, length L, unit vector e, arms of the two ends)` of a rod
-/// element at one evaluation.
-pub(crate) type Rod = (f64, f64, Vector3<f64>, [Vector3<f64>; 2]);
+/// The line of action of a rod between two attachments (ball joints at both
+/// ends) at one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RodLine {
+    /// Length `L = |p2 - p1|`, m.
+    pub(crate) length: f64,
+    /// Unit vector `e = (p2 - p1) / L`, global.
+    pub(crate) unit: Vector3<f64>,
+    /// Elongation rate `Ldot = e . (v2 - v1)`, m/s.
+    pub(crate) rate: f64,
+    /// Offsets of the two ends from their bodies' centres of mass, global, m.
+    pub(crate) arms: [Vector3<f64>; 2],
+}
+
+impl RodLine {
+    /// The line from `end1` to `end2` of element `element`; an error when
+    /// the ends coincide (length below 1 nm or NaN: no line of action).
+    pub(crate) fn new(
+        element: &str,
+        ctx: &ForceContext,
+        end1: &Attachment,
+        end2: &Attachment,
+    ) -> Result<Self, EngineError> {
+        let s1 = end1.state(ctx);
+        let s2 = end2.state(ctx);
+        let delta = s2.position - s1.position;
+        let l = delta.norm();
+        if l.is_nan() || l <= 1e-9 {
+            return Err(EngineError::ForceElement {
+                time: ctx.t(),
+                element: element.to_string(),
+                reason: format!(
+                    "the two ends coincide (length {l:e} m): the line of action is undefined"
+                ),
+                recoverable: false,
+            });
+        }
+        let unit = delta / l;
+        Ok(Self {
+            length: l,
+            unit,
+            rate: unit.dot(&(s2.velocity - s1.velocity)),
+            arms: [s1.arm, s2.arm],
+        })
+    }
+
+    /// Applies the tension `f` (N): `f e` at end 1, `-f e` at end 2.
+    pub(crate) fn apply_tension(
+        &self,
+        out: &mut BodyWrenches,
+        ctx: &ForceContext,
+        end1: &Attachment,
+        end2: &Attachment,
+        f: f64,
+    ) {
+        let fv = self.unit * f;
+        apply_force(out, ctx, &end1.anchor, &self.arms[0], &fv);
+        apply_force(out, ctx, &end2.anchor, &self.arms[1], &(-fv));
+    }
+}
 
 /// Applies the force `f` (global, N) at a point with offset `arm` (global, m)
 /// from the centre of mass of the anchor's body.
@@ -314,6 +371,37 @@ pub fn inverse_right_jacobian_transpose(theta: &Vector3<f64>) -> Matrix3<f64> {
     let k = theta.cross_matrix();
     // J_r^-1 = I + K/2 + beta K^2; K is skew, K^2 symmetric.
     Matrix3::identity() - k * 0.5 + k * k * beta
+}
+
+/// Checks that a parameter is finite and `> 0`; `unit` (e.g. `"m"`, or
+/// empty) follows the bound in the message.
+pub(crate) fn positive(element: &str, what: &str, v: f64, unit: &str) -> Result<(), EngineError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(EngineError::InvalidModel {
+            field: format!("suspension element '{element}' {what}"),
+            message: format!("must be finite and > 0{unit}, got {v}"),
+        })
+    }
+}
+
+/// Checks that end 1 of an element is on a body (an element with one end
+/// on the track puts the track at end 2).
+pub(crate) fn end1_on_body(element: &str, end1: &Anchor) -> Result<(), EngineError> {
+    if end1.body().is_some() {
+        Ok(())
+    } else {
+        Err(EngineError::InvalidModel {
+            field: format!("suspension element '{element}' end 1"),
+            message: "must be on a body (put the track at end 2)".into(),
+        })
+    }
 }
 
 /// Checks that a parameter is finite and `>= 0`.

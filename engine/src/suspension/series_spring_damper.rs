@@ -1,6 +1,6 @@
 //! The series spring-damper (Maxwell element).
 
-use super::{Attachment, Rod, apply_force, coupled_bodies};
+use super::{Attachment, RodLine, coupled_bodies, positive};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -42,14 +42,8 @@ impl SeriesSpringDamper {
         damping: f64,
     ) -> Result<Self, EngineError> {
         let name = name.into();
-        for (what, v) in [("stiffness", stiffness), ("damping", damping)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(EngineError::InvalidModel {
-                    field: format!("suspension element '{name}' {what}"),
-                    message: format!("must be finite and > 0, got {v}"),
-                });
-            }
-        }
+        positive(&name, "stiffness", stiffness, "")?;
+        positive(&name, "damping", damping, "")?;
         Ok(Self {
             bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
             name,
@@ -60,24 +54,10 @@ impl SeriesSpringDamper {
         })
     }
 
-    /// `(tension F, length L, unit e, arms)`.
-    fn evaluate(&self, ctx: &ForceContext, lambda: f64) -> Result<Rod, EngineError> {
-        let s1 = self.end1.state(ctx);
-        let s2 = self.end2.state(ctx);
-        let delta = s2.position - s1.position;
-        let l = delta.norm();
-        if l.is_nan() || l <= 1e-9 {
-            return Err(EngineError::ForceElement {
-                time: ctx.t(),
-                element: self.name.clone(),
-                reason: format!(
-                    "the two ends coincide (length {l:e} m): the line of action is undefined"
-                ),
-                recoverable: false,
-            });
-        }
-        let f = self.stiffness * (l - lambda);
-        Ok((f, l, delta / l, [s1.arm, s2.arm]))
+    /// The tension `F = k (L - lambda)` (N) and the line.
+    fn evaluate(&self, ctx: &ForceContext, lambda: f64) -> Result<(f64, RodLine), EngineError> {
+        let line = RodLine::new(&self.name, ctx, &self.end1, &self.end2)?;
+        Ok((self.stiffness * (line.length - lambda), line))
     }
 }
 
@@ -103,10 +83,8 @@ impl ForceElement for SeriesSpringDamper {
         ctx: &ForceContext,
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
-        let (f, _, e, arms) = self.evaluate(ctx, ctx.states()[0])?;
-        let fv = e * f;
-        apply_force(out, ctx, &self.end1.anchor, &arms[0], &fv);
-        apply_force(out, ctx, &self.end2.anchor, &arms[1], &(-fv));
+        let (f, line) = self.evaluate(ctx, ctx.states()[0])?;
+        line.apply_tension(out, ctx, &self.end1, &self.end2, f);
         out.state_rates_mut()[0] = f / self.damping;
         Ok(())
     }
@@ -121,10 +99,10 @@ impl ForceElement for SeriesSpringDamper {
     fn outputs_in_place(&self, ctx: &ForceContext, out: &mut [f64]) {
         let lambda = ctx.states()[0];
         match self.evaluate(ctx, lambda) {
-            Ok((f, l, ..)) => {
+            Ok((f, line)) => {
                 out[0] = f;
-                out[1] = l;
-                out[2] = l - lambda;
+                out[1] = line.length;
+                out[2] = line.length - lambda;
             }
             Err(_) => out[..3].fill(f64::NAN),
         }
@@ -132,7 +110,7 @@ impl ForceElement for SeriesSpringDamper {
     fn potential_energy(&self, ctx: &ForceContext) -> f64 {
         let lambda = ctx.states()[0];
         self.evaluate(ctx, lambda)
-            .map_or(f64::NAN, |(f, ..)| 0.5 * f * f / self.stiffness)
+            .map_or(f64::NAN, |(f, _)| 0.5 * f * f / self.stiffness)
     }
 }
 

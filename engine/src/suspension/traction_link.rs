@@ -1,6 +1,6 @@
 //! The traction link: a rod with ball joints at both ends.
 
-use super::{Attachment, Rod, apply_force, coupled_bodies, non_negative};
+use super::{Attachment, RodLine, coupled_bodies, non_negative, positive};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -39,12 +39,7 @@ impl TractionLink {
         let name = name.into();
         non_negative(&name, "stiffness", stiffness)?;
         non_negative(&name, "damping", damping)?;
-        if !(free_length.is_finite() && free_length > 0.0) {
-            return Err(EngineError::InvalidModel {
-                field: format!("suspension element '{name}' free length"),
-                message: format!("must be finite and > 0 m, got {free_length}"),
-            });
-        }
+        positive(&name, "free length", free_length, "m")?;
         Ok(Self {
             bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
             name,
@@ -56,26 +51,11 @@ impl TractionLink {
         })
     }
 
-    /// `(tension, length, unit, arms)`.
-    fn evaluate(&self, ctx: &ForceContext) -> Result<Rod, EngineError> {
-        let s1 = self.end1.state(ctx);
-        let s2 = self.end2.state(ctx);
-        let delta = s2.position - s1.position;
-        let l = delta.norm();
-        if l.is_nan() || l <= 1e-9 {
-            return Err(EngineError::ForceElement {
-                time: ctx.t(),
-                element: self.name.clone(),
-                reason: format!(
-                    "the two ends coincide (length {l:e} m): the line of action is undefined"
-                ),
-                recoverable: false,
-            });
-        }
-        let e = delta / l;
-        let ldot = e.dot(&(s2.velocity - s1.velocity));
-        let f = self.stiffness * (l - self.free_length) + self.damping * ldot;
-        Ok((f, l, e, [s1.arm, s2.arm]))
+    /// The tension `F = k (L - L0) + c Ldot` (N) and the line.
+    fn evaluate(&self, ctx: &ForceContext) -> Result<(f64, RodLine), EngineError> {
+        let line = RodLine::new(&self.name, ctx, &self.end1, &self.end2)?;
+        let f = self.stiffness * (line.length - self.free_length) + self.damping * line.rate;
+        Ok((f, line))
     }
 }
 
@@ -91,10 +71,8 @@ impl ForceElement for TractionLink {
         ctx: &ForceContext,
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
-        let (f, _, e, arms) = self.evaluate(ctx)?;
-        let fv = e * f;
-        apply_force(out, ctx, &self.end1.anchor, &arms[0], &fv);
-        apply_force(out, ctx, &self.end2.anchor, &arms[1], &(-fv));
+        let (f, line) = self.evaluate(ctx)?;
+        line.apply_tension(out, ctx, &self.end1, &self.end2, f);
         Ok(())
     }
     fn output_names(&self) -> Vec<OutputName> {
@@ -106,16 +84,16 @@ impl ForceElement for TractionLink {
     /// Tension (N) and elongation `L - L0` (m).
     fn outputs_in_place(&self, ctx: &ForceContext, out: &mut [f64]) {
         match self.evaluate(ctx) {
-            Ok((f, l, ..)) => {
+            Ok((f, line)) => {
                 out[0] = f;
-                out[1] = l - self.free_length;
+                out[1] = line.length - self.free_length;
             }
             Err(_) => out[..2].fill(f64::NAN),
         }
     }
     fn potential_energy(&self, ctx: &ForceContext) -> f64 {
-        self.evaluate(ctx).map_or(f64::NAN, |(_, l, ..)| {
-            0.5 * self.stiffness * (l - self.free_length).powi(2)
+        self.evaluate(ctx).map_or(f64::NAN, |(_, line)| {
+            0.5 * self.stiffness * (line.length - self.free_length).powi(2)
         })
     }
 }
