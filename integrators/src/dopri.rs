@@ -8,7 +8,9 @@
 //!   step, the continuous extension of DOPRI5).
 
 use crate::error::IntegratorError;
-use crate::integrator::{Integrator, StepOutcome, check_len, eval_rhs, hairer_initial_step};
+use crate::integrator::{
+    Integrator, StepOutcome, check_len, count_failure, eval_rhs, hairer_initial_step,
+};
 use crate::options::SolverOptions;
 use crate::problem::{OdeProblem, RhsError};
 use crate::stats::Stats;
@@ -337,10 +339,11 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
                                 self.stats.rejected_steps += 1;
                                 self.h = 0.5 * h;
                                 self.rejected_last = true;
-                                failures += 1;
-                                if failures >= self.opts.max_consecutive_failures {
-                                    return Err(IntegratorError::TooManyFailures { t, failures });
-                                }
+                                count_failure(
+                                    &mut failures,
+                                    self.opts.max_consecutive_failures,
+                                    t,
+                                )?;
                                 continue;
                             }
                             Err(source @ RhsError::Fatal { .. }) => {
@@ -375,10 +378,7 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
                     self.rejected_last = true;
                 }
             }
-            failures += 1;
-            if failures >= self.opts.max_consecutive_failures {
-                return Err(IntegratorError::TooManyFailures { t, failures });
-            }
+            count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
         }
     }
 
@@ -427,22 +427,7 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
         Ok(())
     }
 
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
-
-    fn problem(&self) -> &P {
-        &self.problem
-    }
-
-    fn problem_mut(&mut self) -> &mut P {
-        &mut self.problem
-    }
-
-    fn set_stop_time(&mut self, t_stop: Option<f64>) -> Result<(), IntegratorError> {
-        self.t_stop = crate::integrator::checked_stop_time(self.t, t_stop)?;
-        Ok(())
-    }
+    crate::integrator::shared_integrator_accessors!();
 
     fn reinit(&mut self, t: f64, x: &[f64]) -> Result<(), IntegratorError> {
         check_len("x", self.n, x.len())?;

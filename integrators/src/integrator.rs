@@ -245,3 +245,42 @@ pub(crate) fn checked_stop_time(
         other => Ok(other),
     }
 }
+
+/// Counts one more consecutive failed attempt of the step from `t`: an
+/// error once `failures` reaches `max` (shared by every method).
+pub(crate) fn count_failure(failures: &mut u32, max: u32, t: f64) -> Result<(), IntegratorError> {
+    *failures += 1;
+    if *failures >= max {
+        return Err(IntegratorError::TooManyFailures {
+            t,
+            failures: *failures,
+        });
+    }
+    Ok(())
+}
+
+/// The [`Integrator`] methods that every method implements alike over its
+/// fields `stats`, `problem`, `t` and `t_stop`: [`Integrator::stats`],
+/// [`Integrator::problem`], [`Integrator::problem_mut`] and
+/// [`Integrator::set_stop_time`]. Invoked inside an `impl Integrator<P>`.
+macro_rules! shared_integrator_accessors {
+    () => {
+        fn stats(&self) -> &Stats {
+            &self.stats
+        }
+
+        fn problem(&self) -> &P {
+            &self.problem
+        }
+
+        fn problem_mut(&mut self) -> &mut P {
+            &mut self.problem
+        }
+
+        fn set_stop_time(&mut self, t_stop: Option<f64>) -> Result<(), IntegratorError> {
+            self.t_stop = crate::integrator::checked_stop_time(self.t, t_stop)?;
+            Ok(())
+        }
+    };
+}
+pub(crate) use shared_integrator_accessors;

@@ -61,7 +61,8 @@
 
 use crate::error::IntegratorError;
 use crate::integrator::{
-    Integrator, StepOutcome, check_finite, check_len, eval_rhs, hairer_initial_step, wrms_norm,
+    Integrator, StepOutcome, check_finite, check_len, count_failure, eval_rhs, hairer_initial_step,
+    wrms_norm,
 };
 use crate::jacobian::FdJacobian;
 use crate::linalg::{CscPattern, DenseLu, SparseLu};
@@ -786,20 +787,14 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                 Attempt::Diverged => {
                     self.h = NEWTON_FAIL_FACTOR * h;
                     self.stats.rejected_steps += 1;
-                    failures += 1;
-                    if failures >= self.opts.max_consecutive_failures {
-                        return Err(IntegratorError::TooManyFailures { t, failures });
-                    }
+                    count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
                     continue;
                 }
                 Attempt::Recoverable => {
                     self.h = 0.5 * h;
                     self.stats.rejected_steps += 1;
                     self.stats.recoverable_rhs_failures += 1;
-                    failures += 1;
-                    if failures >= self.opts.max_consecutive_failures {
-                        return Err(IntegratorError::TooManyFailures { t, failures });
-                    }
+                    count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
                     continue;
                 }
             };
@@ -817,10 +812,7 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                 self.stats.rejected_steps += 1;
                 self.stats.error_test_failures += 1;
                 error_failures += 1;
-                failures += 1;
-                if failures >= self.opts.max_consecutive_failures {
-                    return Err(IntegratorError::TooManyFailures { t, failures });
-                }
+                count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
                 let mut factor = (safety * err.powf(-1.0 / (k as f64 + 1.0))).max(MIN_FACTOR);
                 if error_failures >= 2 {
                     factor = factor.min(0.5);
@@ -840,10 +832,7 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                     self.h = 0.5 * h;
                     self.stats.rejected_steps += 1;
                     self.stats.recoverable_rhs_failures += 1;
-                    failures += 1;
-                    if failures >= self.opts.max_consecutive_failures {
-                        return Err(IntegratorError::TooManyFailures { t, failures });
-                    }
+                    count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
                     continue;
                 }
                 Err(source @ RhsError::Fatal { .. }) => {
@@ -988,22 +977,7 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
         Ok(())
     }
 
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
-
-    fn problem(&self) -> &P {
-        &self.problem
-    }
-
-    fn problem_mut(&mut self) -> &mut P {
-        &mut self.problem
-    }
-
-    fn set_stop_time(&mut self, t_stop: Option<f64>) -> Result<(), IntegratorError> {
-        self.t_stop = crate::integrator::checked_stop_time(self.t, t_stop)?;
-        Ok(())
-    }
+    crate::integrator::shared_integrator_accessors!();
 
     fn reinit(&mut self, t: f64, x: &[f64]) -> Result<(), IntegratorError> {
         check_len("x", self.n, x.len())?;
