@@ -40,7 +40,7 @@ use serde_json::json;
 use vehicle::scenario::schema::{BodyKind, SegmentSpec};
 use vehicle::scenario::{Override, Scenario};
 
-use crate::cmd::run::{load_with, overrides};
+use crate::cmd::run::{ScenarioOverrides, load_with};
 use crate::plot::{LineStyle, Panel, Series, draw_panels};
 
 /// Options of `railkec critical-speed`.
@@ -87,15 +87,9 @@ pub struct CriticalSpeedArgs {
     /// Output folder.
     #[arg(long, default_value = "critical_speed")]
     pub out: PathBuf,
-    /// Contact model, overriding the file's [contact] method.
-    #[arg(long)]
-    pub contact: Option<String>,
-    /// Simulated time of each run in s, overriding the file's end_time_s.
-    #[arg(long)]
-    pub end_time: Option<f64>,
-    /// Any other field, as PATH=VALUE (as `railkec run --set`); repeatable.
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    pub set: Vec<String>,
+    /// Overrides of the file's fields (as `railkec run`).
+    #[command(flatten)]
+    pub overrides: ScenarioOverrides,
     /// Skip the PNG plot.
     #[arg(long)]
     pub no_plots: bool,
@@ -510,7 +504,7 @@ fn check_args(a: &CriticalSpeedArgs) -> Result<()> {
 /// `railkec critical-speed`.
 pub fn run(args: &CriticalSpeedArgs) -> Result<()> {
     check_args(args)?;
-    let mut base = overrides(args.contact.as_deref(), args.end_time, &args.set)?;
+    let mut base = args.overrides.to_overrides()?;
     let s0 = load_with(&args.scenario, &base)?;
     let wheelsets: Vec<String> = s0
         .bodies

@@ -18,6 +18,22 @@ pub struct RunArgs {
     /// Output folder: timeseries.csv (units in the header), summary.json, PNG plots.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Overrides of the file's fields.
+    #[command(flatten)]
+    pub overrides: ScenarioOverrides,
+    /// Skip the PNG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Print run statistics (wall time, steps, evaluations per step) to stderr.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// The options that override a scenario file's fields (`--contact`,
+/// `--end-time`, `--set`), shared by `railkec run` and `railkec
+/// critical-speed`.
+#[derive(Debug, Args)]
+pub struct ScenarioOverrides {
     /// Contact model, overriding the file's [contact] method:
     /// kec | elastic-1 | elastic-2 (paper Table 3 presets) | elastic (the file's k_h, c_h).
     #[arg(long)]
@@ -29,12 +45,13 @@ pub struct RunArgs {
     /// --set 'body[wheelset].y_mm=2' --set contact.friction=0.2; repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Skip the PNG plots.
-    #[arg(long)]
-    pub no_plots: bool,
-    /// Print run statistics (wall time, steps, evaluations per step) to stderr.
-    #[arg(long)]
-    pub stats: bool,
+}
+
+impl ScenarioOverrides {
+    /// The overrides these options give ([`overrides`]).
+    pub fn to_overrides(&self) -> Result<Vec<Override>> {
+        overrides(self.contact.as_deref(), self.end_time, &self.set)
+    }
 }
 
 /// Options of `railkec check`.
@@ -176,7 +193,7 @@ pub fn run_scenario_with(
 
 /// `railkec run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let o = overrides(args.contact.as_deref(), args.end_time, &args.set)?;
+    let o = args.overrides.to_overrides()?;
     let s = load_with(&args.scenario, &o)?;
     let outcome = run_scenario(&s, &args.out, !args.no_plots)?;
     if args.stats {

@@ -543,6 +543,10 @@ pub fn sweep_plots(
             y_label: y.to_string(),
             series,
         };
+        // The largest value over the wheels of the per-wheel figure `suffix`.
+        let max_panel = |title: &str, y: &str, suffix: &str| {
+            panel(title, y, series_for(&|r| max_over(r, suffix), "", 0))
+        };
         let panels = vec![
             panel(
                 "Stationary lateral displacement",
@@ -550,21 +554,17 @@ pub fn sweep_plots(
                 per_body("y_mm"),
             ),
             panel("Stationary yaw angle", "yaw [mrad]", per_body("yaw_mrad")),
-            panel(
+            max_panel(
                 "Largest Y/Q over the wheels and the run",
                 "Y/Q max [-]",
-                series_for(&|r| max_over(r, ".y_over_q_max"), "", 0),
+                ".y_over_q_max",
             ),
-            panel(
+            max_panel(
                 "Largest wear number over the wheels",
                 "T-gamma [N]",
-                series_for(&|r| max_over(r, ".tgamma_n"), "", 0),
+                ".tgamma_n",
             ),
-            panel(
-                "Largest wheel normal force",
-                "F^n [kN]",
-                series_for(&|r| max_over(r, ".fn_kn"), "", 0),
-            ),
+            max_panel("Largest wheel normal force", "F^n [kN]", ".fn_kn"),
             panel(
                 "Wall time",
                 "wall [s]",

@@ -46,6 +46,21 @@ pub struct CaseSpec<'a> {
     pub tag: String,
 }
 
+impl<'a> CaseSpec<'a> {
+    /// The case `name with CONTACT` of `scenario` with contact model
+    /// `contact` simulated for `end`, no further override (tag: the contact).
+    pub fn with_contact(name: &str, scenario: &'a Path, contact: &str, end: Option<f64>) -> Self {
+        Self {
+            label: format!("{name} with {contact}"),
+            scenario,
+            contact: contact.to_string(),
+            end,
+            extra: Vec::new(),
+            tag: contact.to_string(),
+        }
+    }
+}
+
 fn case_dir(scenario: &Path, out: &Path, tag: &str) -> PathBuf {
     out.join(format!(
         "{}_{}",

@@ -254,14 +254,12 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
     let with_kec = args.contact.iter().any(|c| c == "kec");
     let mut specs: Vec<CaseSpec<'_>> = Vec::new();
     for c in &args.contact {
-        specs.push(CaseSpec {
-            label: format!("wheelset_r100 with {c}"),
-            scenario: &ws_file,
-            contact: c.clone(),
-            end: args.wheelset_time,
-            extra: Vec::new(),
-            tag: c.clone(),
-        });
+        specs.push(CaseSpec::with_contact(
+            "wheelset_r100",
+            &ws_file,
+            c,
+            args.wheelset_time,
+        ));
     }
     let mut n_sens = 0;
     if with_kec {
@@ -280,14 +278,12 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         }
     }
     for c in &args.contact {
-        specs.push(CaseSpec {
-            label: format!("bogie_r1000 with {c}"),
-            scenario: &bg_file,
-            contact: c.clone(),
-            end: args.bogie_time,
-            extra: Vec::new(),
-            tag: c.clone(),
-        });
+        specs.push(CaseSpec::with_contact(
+            "bogie_r1000",
+            &bg_file,
+            c,
+            args.bogie_time,
+        ));
     }
     let mut all_runs = run_cases(&specs, &args.out, args.jobs)?.into_iter();
     let n = args.contact.len();
