@@ -35,6 +35,13 @@ use wheel_rail::track::{Track, TrackPoint};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct BodyHandle(pub usize);
 
+/// The range of body `b`'s six coordinates in the system's full coordinate
+/// vector (bodies first, six each in [`Coord`] order, then the constraints'
+/// extras): the engine's state layout, in one place.
+pub(crate) fn body_coords(b: usize) -> std::ops::Range<usize> {
+    6 * b..6 * b + 6
+}
+
 /// One of a body's six trajectory coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Coord {

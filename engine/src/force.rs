@@ -7,7 +7,7 @@
 use nalgebra::{Matrix3, Vector3};
 use wheel_rail::track::Track;
 
-use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody};
+use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody, body_coords};
 use crate::constraint::ConstraintHandle;
 use crate::error::EngineError;
 use crate::suspension::{Attachment, BushingParameters, GeneralBushing};
@@ -68,11 +68,11 @@ impl<'a> ForceContext<'a> {
     }
     /// The six coordinates of a body.
     pub fn body_q(&self, b: BodyHandle) -> &[f64] {
-        &self.q[6 * b.0..6 * b.0 + 6]
+        &self.q[body_coords(b.0)]
     }
     /// The six velocities of a body.
     pub fn body_qdot(&self, b: BodyHandle) -> &[f64] {
-        &self.qdot[6 * b.0..6 * b.0 + 6]
+        &self.qdot[body_coords(b.0)]
     }
     /// The body's parameters.
     pub fn body(&self, b: BodyHandle) -> &RigidBody {

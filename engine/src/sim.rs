@@ -466,7 +466,7 @@ fn record_until<I: Integrator<System>>(
 /// Track joints where the track frame's rate jumps (cant rate, curvature)
 /// are events: the crossing time of each body is located on the dense output,
 /// the body's coordinate velocities are remapped so that its absolute
-/// velocity is continuous ([`System::cross_track_joint_in_place`]) and the
+/// velocity is continuous (the system's `cross_track_joint_in_place`) and the
 /// integrator restarts there.
 ///
 /// A unilateral switch ([`System::switch_unilateral`]) changes the state's

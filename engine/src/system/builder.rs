@@ -9,7 +9,7 @@ use super::clustering::form_clusters;
 use super::unilateral::UnilateralRow;
 use super::workspace::{Cluster, ConstraintSlot};
 use super::{EngineStats, System, SystemOptions, invalid};
-use crate::body::{BodyHandle, BodyKinematics, RigidBody};
+use crate::body::{BodyHandle, BodyKinematics, RigidBody, body_coords};
 use crate::constraint::{Constraint, ConstraintHandle, ConstraintScratch};
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceElement, ForceHandle};
@@ -185,7 +185,7 @@ impl System {
         for (k, cb) in clusters_bodies.iter().enumerate() {
             let mut coords: Vec<usize> = Vec::new();
             for &b in cb {
-                coords.extend(6 * b..6 * b + 6);
+                coords.extend(body_coords(b));
             }
             for &ci in &cluster_cons[k] {
                 coords.extend(extra_offset[ci]..extra_offset[ci] + constraints[ci].num_extras());
@@ -201,7 +201,7 @@ impl System {
                 let cb_c = c.bodies();
                 let mut global: Vec<usize> = Vec::new();
                 for b in cb_c {
-                    global.extend(6 * b.0..6 * b.0 + 6);
+                    global.extend(body_coords(b.0));
                 }
                 global.extend(extra_offset[ci]..extra_offset[ci] + c.num_extras());
                 let cluster_local: Vec<usize> = global.iter().map(|&g| local_of(g)).collect();
@@ -246,8 +246,8 @@ impl System {
         let mut q = vec![0.0; n_q];
         let mut qd = vec![0.0; n_q];
         for b in 0..nb {
-            q[6 * b..6 * b + 6].copy_from_slice(&q0[b]);
-            qd[6 * b..6 * b + 6].copy_from_slice(&qd0[b]);
+            q[body_coords(b)].copy_from_slice(&q0[b]);
+            qd[body_coords(b)].copy_from_slice(&qd0[b]);
         }
         for (ci, c) in constraints.iter().enumerate() {
             let ne = c.num_extras();
@@ -309,7 +309,6 @@ impl System {
             stats: EngineStats::default(),
             counting: true,
             last_error: None,
-            x0: Vec::new(),
             state_offsets,
             z: vec![0.0; nz],
             relax_states: false,

@@ -181,7 +181,6 @@ impl System {
         let nx = 2 * self.state_coords.len() + self.z.len();
         self.last_x = vec![0.0; nx];
         self.dx_scratch = vec![0.0; nx];
-        self.x0.resize(nx, 0.0);
         self.last_valid = false;
         Ok(())
     }

@@ -9,6 +9,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::clustering::cluster_name;
 use super::{Formulation, System, all_finite};
+use crate::body::body_coords;
 use crate::error::EngineError;
 use crate::force::ForceContext;
 
@@ -110,7 +111,7 @@ impl System {
                 });
             };
             let a = ch.solve(&self.gen_force[b]);
-            self.qdd[6 * b..6 * b + 6].copy_from_slice(a.as_slice());
+            self.qdd[body_coords(b)].copy_from_slice(a.as_slice());
             return Ok(());
         }
         let cl = &mut self.clusters[k];
@@ -327,8 +328,8 @@ impl System {
         for b in 0..self.bodies.len() {
             self.kin[b].update(
                 &self.track,
-                &self.q[6 * b..6 * b + 6],
-                &self.qd[6 * b..6 * b + 6],
+                &self.q[body_coords(b)],
+                &self.qd[body_coords(b)],
             );
             self.wrenches.kin_rot[b] = self.kin[b].rotation;
         }

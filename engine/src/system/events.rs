@@ -20,7 +20,7 @@ impl System {
     }
 
     /// Arc lengths where the track frame's rate jumps ([`Track::frame_rate_joints`]).
-    pub fn track_joints(&self) -> &[f64] {
+    pub(crate) fn track_joints(&self) -> &[f64] {
         &self.track_joints
     }
 
@@ -33,7 +33,7 @@ impl System {
     /// evaluation (for a constrained body that is a plastic impact on its
     /// constraints). Call with `x` evaluated at the crossing time (the body's
     /// `s` at the joint); the accepted step is updated to `(t, x)`.
-    pub fn cross_track_joint_in_place(
+    pub(crate) fn cross_track_joint_in_place(
         &mut self,
         t: f64,
         x: &mut [f64],

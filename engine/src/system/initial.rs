@@ -24,7 +24,6 @@ impl System {
         r?;
         x[2 * self.state_coords.len()..].copy_from_slice(&self.z);
         self.accept_current(t0);
-        self.x0.copy_from_slice(&x);
         // The evaluation above was at exactly this state.
         self.notify_accepted(t0, &x, true)?;
         Ok(x)

@@ -63,7 +63,7 @@ use integrators::{OdeProblem, RhsError, SparsityPattern};
 use nalgebra::{Matrix6, Vector3, Vector6};
 use wheel_rail::track::Track;
 
-use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody};
+use crate::body::{BodyHandle, BodyKinematics, Coord, RigidBody, body_coords};
 use crate::constraint::{Constraint, ConstraintHandle};
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceHandle, OutputName};
@@ -219,7 +219,6 @@ pub struct System {
     output_counts: Vec<usize>,
     counting: bool,
     last_error: Option<EngineError>,
-    x0: Vec<f64>,
     /// Offsets of each force element's internal states in `z` (one more than elements).
     state_offsets: Vec<usize>,
     /// Internal states of the force elements at the last evaluation.
@@ -456,13 +455,8 @@ impl System {
 
     /// Sets a body's coordinates and velocities (e.g. before [`Self::initial_state`]).
     pub fn set_body_state(&mut self, b: BodyHandle, q: [f64; 6], qd: [f64; 6]) {
-        self.q[6 * b.0..6 * b.0 + 6].copy_from_slice(&q);
-        self.qd[6 * b.0..6 * b.0 + 6].copy_from_slice(&qd);
-    }
-
-    /// The state returned by the last [`Self::initial_state`].
-    pub fn initial_x(&self) -> &[f64] {
-        &self.x0
+        self.q[body_coords(b.0)].copy_from_slice(&q);
+        self.qd[body_coords(b.0)].copy_from_slice(&qd);
     }
 
     fn record_error(&mut self, e: EngineError) -> RhsError {

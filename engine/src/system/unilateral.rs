@@ -38,6 +38,7 @@ use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
 
 use super::System;
 use super::partitioned::ConstraintEval;
+use crate::body::body_coords;
 use crate::constraint::{ConstraintHandle, UnilateralLaw};
 use crate::error::EngineError;
 
@@ -171,7 +172,7 @@ impl System {
 
     /// After an accepted step without a switch: updates the peak gap of
     /// every released row.
-    pub fn track_unilateral_gaps(&mut self) {
+    pub(crate) fn track_unilateral_gaps(&mut self) {
         for u in 0..self.unilateral.len() {
             let (ci, row, mult) = {
                 let r = &self.unilateral[u];
@@ -310,7 +311,7 @@ impl System {
         let mut sol = vec![0.0; na];
         for (p, &b) in cl.bodies.iter().enumerate() {
             let mm = &self.gen_mass[b];
-            let qd = Vector6::from_column_slice(&self.qd[6 * b..6 * b + 6]);
+            let qd = Vector6::from_column_slice(&self.qd[body_coords(b)]);
             let mq = mm * qd;
             for j in 0..6 {
                 for i in 0..6 {
