@@ -8,7 +8,6 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use engine::{System, SystemBuilder};
 use integrators::OdeProblem;
 use std::hint::black_box;
-use wheel_rail::track::{CurveDirection, TrackBuilder};
 
 fn fleet(n: usize) -> (System, Vec<f64>) {
     railkec_benches::small_vehicle_fleet(n)
@@ -32,12 +31,7 @@ fn bench(c: &mut Criterion) {
     // The bogie-like test model (two wheelsets on knife-edge test constraints
     // with extras, driven, and a frame on four bushings): the engine part of
     // the paper's Sect. 7.3 case without contact forces.
-    let track = TrackBuilder::new()
-        .tangent(50.0)
-        .transition(80.0, 500.0, CurveDirection::Left, 0.1)
-        .curve(2000.0, 500.0, CurveDirection::Left, 0.1)
-        .build()
-        .unwrap();
+    let track = engine::test_models::curve_track();
     let mut b = SystemBuilder::new(track);
     engine::test_models::bogie_like(&mut b, 60.0, 10.0);
     let mut sys = b.build().unwrap();

@@ -2,7 +2,6 @@
 
 use engine::test_models::small_vehicle;
 use engine::{System, SystemBuilder};
-use wheel_rail::track::{CurveDirection, TrackBuilder};
 
 /// `n` copies of the engine's small test vehicle (a body on four bushings
 /// to the track, gravity, driving constraint), spread over tangent,
@@ -10,12 +9,7 @@ use wheel_rail::track::{CurveDirection, TrackBuilder};
 /// coordinate: the fixture of `engine_rhs/small_vehicles` and of
 /// `examples/rhs_fleet.rs` (callgrind count, `benches/callgrind_rhs_linearity.sh`).
 pub fn small_vehicle_fleet(n: usize) -> (System, Vec<f64>) {
-    let track = TrackBuilder::new()
-        .tangent(50.0)
-        .transition(80.0, 500.0, CurveDirection::Left, 0.1)
-        .curve(2000.0, 500.0, CurveDirection::Left, 0.1)
-        .build()
-        .expect("fleet track");
+    let track = engine::test_models::curve_track();
     let mut b = SystemBuilder::new(track);
     for k in 0..n {
         small_vehicle(&mut b, 20.0 + 12.0 * k as f64, 20.0, &format!("car{k}"));

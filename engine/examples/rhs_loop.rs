@@ -6,15 +6,9 @@
 use engine::SystemBuilder;
 use integrators::OdeProblem;
 use std::hint::black_box;
-use wheel_rail::track::{CurveDirection, TrackBuilder};
 
 fn main() {
-    let track = TrackBuilder::new()
-        .tangent(50.0)
-        .transition(80.0, 500.0, CurveDirection::Left, 0.1)
-        .curve(2000.0, 500.0, CurveDirection::Left, 0.1)
-        .build()
-        .unwrap();
+    let track = engine::test_models::curve_track();
     let mut b = SystemBuilder::new(track);
     let model = std::env::var("MODEL").unwrap_or_else(|_| "bogie".into());
     if let Some(n) = model.strip_prefix("fleet") {

@@ -81,23 +81,19 @@ impl TimeSeries {
     }
     /// Coordinates at row `i`.
     pub fn q_row(&self, i: usize) -> &[f64] {
-        let n = self.coordinate_names.len();
-        &self.q[i * n..(i + 1) * n]
+        row(&self.q, self.coordinate_names.len(), i)
     }
     /// Velocities at row `i`.
     pub fn qdot_row(&self, i: usize) -> &[f64] {
-        let n = self.coordinate_names.len();
-        &self.qdot[i * n..(i + 1) * n]
+        row(&self.qdot, self.coordinate_names.len(), i)
     }
     /// Multipliers at row `i`.
     pub fn lambda_row(&self, i: usize) -> &[f64] {
-        let n = self.multiplier_names.len();
-        &self.lambda[i * n..(i + 1) * n]
+        row(&self.lambda, self.multiplier_names.len(), i)
     }
     /// Element outputs at row `i`.
     pub fn outputs_row(&self, i: usize) -> &[f64] {
-        let n = self.output_names.len();
-        &self.outputs[i * n..(i + 1) * n]
+        row(&self.outputs, self.output_names.len(), i)
     }
     /// A coordinate's time series by name (`"body.y"`).
     pub fn coordinate(&self, name: &str) -> Option<Vec<f64>> {
@@ -394,6 +390,11 @@ impl ZenoGuard {
         }
         Ok(())
     }
+}
+
+/// Row `i` of a row-major table `v` of rows of `width` values.
+fn row(v: &[f64], width: usize, i: usize) -> &[f64] {
+    &v[i * width..(i + 1) * width]
 }
 
 /// Why a segment of integration (one integrator, one state layout) ended.

@@ -6,6 +6,18 @@ use crate::body::{BodyHandle, RigidBody};
 use crate::constraint::PrescribedCoordinate;
 use crate::force::{Bushing, BushingEnd, ElementFrame, Gravity};
 use crate::system::SystemBuilder;
+use wheel_rail::track::{CurveDirection, Track, TrackBuilder};
+
+/// The test models' curved track: 50 m tangent, an 80 m transition into a
+/// left curve of R = 500 m with 0.1 m cant, and 2000 m of that curve.
+pub fn curve_track() -> Track {
+    TrackBuilder::new()
+        .tangent(50.0)
+        .transition(80.0, 500.0, CurveDirection::Left, 0.1)
+        .curve(2000.0, 500.0, CurveDirection::Left, 0.1)
+        .build()
+        .expect("the test track is valid")
+}
 
 /// The "small vehicle": a 1000 kg body on four bushings (axial 1e6 N/m,
 /// shear 0.5e6 N/m, damping 2e4 N s/m, at (+-1, +-0.8) m) to the track frame

@@ -58,6 +58,15 @@ const SENSITIVITY_FORBIDDEN_MM: [f64; 4] = [0.2, 0.5, 1.0, 2.0];
 /// Kink rounding windows (mm) of the sensitivity runs.
 const SENSITIVITY_KINK_MM: [f64; 3] = [0.5, 1.0, 2.0];
 
+/// The table header cells of the runs, one per contact model
+/// (`{prefix}{contact}`, joined by ` | `).
+fn run_columns(runs: &[CaseRun], prefix: &str) -> String {
+    runs.iter()
+        .map(|r| format!("{prefix}{}", r.contact()))
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
 fn report_checks(md: &mut String, all: &mut Vec<Check>, checks: Vec<Check>) {
     md.push_str(&checks_table(&checks));
     all.extend(checks);
@@ -298,11 +307,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
          Stationary values are means over the last {} s. Outer wheel = right (left curve).\n\n\
          | quantity | paper (LB.140-AREA) | {} |\n| --- | --- |{}",
         f(s.output.summary_window_s, 2),
-        ws_runs
-            .iter()
-            .map(|r| r.contact())
-            .collect::<Vec<_>>()
-            .join(" | "),
+        run_columns(&ws_runs, ""),
         " --- |".repeat(ws_runs.len())
     );
     let right = |pick: fn(&vehicle::WheelSummary) -> f64| {
@@ -373,11 +378,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
         md,
         "\n## Table 4: bogie on the R = 1000 m curve, stationary positions\n\n\
          | body | quantity | paper KEC | paper elastic-1 | paper elastic-2 | {} |\n| --- | --- | --- | --- | --- |{}",
-        bg_runs
-            .iter()
-            .map(|r| format!("ours {}", r.contact()))
-            .collect::<Vec<_>>()
-            .join(" | "),
+        run_columns(&bg_runs, "ours "),
         " --- |".repeat(bg_runs.len())
     );
     let mut t4 = Vec::new();
@@ -431,11 +432,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
          KEC = evaluations of the Eq. 9 constraint residual in its Newton solution; elastic = Newton iterations on the \
          contact conditions of every contact zone in the online search. Paper: MATLAB R2016b on an i7-7700K.\n\n\
          | | paper KEC | paper elastic-1 | paper elastic-2 | {} |\n| --- | --- | --- | --- |{}",
-        bg_runs
-            .iter()
-            .map(|r| format!("ours {}", r.contact()))
-            .collect::<Vec<_>>()
-            .join(" | "),
+        run_columns(&bg_runs, "ours "),
         " --- |".repeat(bg_runs.len())
     );
     let nan3 = [f64::NAN; 3];
