@@ -19,7 +19,7 @@ impl System {
         self.t_acc = t;
     }
 
-    /// Arc lengths where the track frame's rate jumps ([`Track::frame_rate_joints`]).
+    /// Arc lengths where the track frame's rate jumps ([`Track::frame_rate_joints`](wheel_rail::track::Track::frame_rate_joints)).
     pub(crate) fn track_joints(&self) -> &[f64] {
         &self.track_joints
     }
@@ -86,7 +86,7 @@ impl System {
         self.notify_accepted(t, x, true)
     }
 
-    /// Calls [`ForceElement::step_accepted`] of the elements that use it with
+    /// Calls [`ForceElement::step_accepted`](crate::ForceElement::step_accepted) of the elements that use it with
     /// the accepted state `(t, x)` (after [`Self::accept_current`]). With
     /// `current` the system's coordinates and kinematics are those of `x`;
     /// otherwise, unless the last evaluation was exactly `(t, x)`, the

@@ -1,7 +1,7 @@
 //! Unilateral constraint rows: release when the reaction pulls, landing with
 //! an impulse-momentum balance when the gap closes (paper Sect. 2).
 //!
-//! A row `i` of a constraint listed in [`Constraint::unilateral_rows`]
+//! A row `i` of a constraint listed in [`Constraint::unilateral_rows`](crate::Constraint::unilateral_rows)
 //! follows the convention `C_i > 0` apart, `lambda_i < 0` compressive.
 //! Between events the system is an ordinary constrained system with the
 //! active rows only; the simulation driver watches [`System`]'s switch

@@ -44,7 +44,7 @@ pub(super) struct Cluster {
     pub(super) c: Vec<f64>,
     pub(super) cq: Vec<f64>,
     /// Equations (= dependent indices) `mr..m` have a unit Jacobian row
-    /// ([`Constraint::has_unit_jacobian_row`]) and are eliminated: `lu`
+    /// ([`Constraint::has_unit_jacobian_row`](crate::Constraint::has_unit_jacobian_row)) and are eliminated: `lu`
     /// factors `C_qD[..mr, ..mr]` only.
     pub(super) mr: usize,
     /// `C_qD[..mr, mr..m]` at the factorisation, `mr x (m - mr)` column-major.
