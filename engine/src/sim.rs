@@ -283,27 +283,29 @@ pub fn simulate_with_progress(
     loop {
         let sys = system.take().expect("the system between segments");
         // (system, integrator stats, t reached, result)
-        let (sys, seg_stats, t_seg, res) = match opts.solver {
-            SolverChoice::DormandPrince => {
-                match DormandPrince::new(sys, t, &x, opts.solver_options.clone()) {
-                    Ok(integ) => {
-                        let (integ, res) =
-                            run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
-                        let (t, stats) = (integ.t(), *integ.stats());
-                        (Some(integ.into_problem()), stats, t, res)
-                    }
-                    Err(e) => (None, Stats::default(), t, Err(start_err(e))),
-                }
-            }
-            SolverChoice::Ndf => match Ndf::new(sys, t, &x, opts.solver_options.clone()) {
-                Ok(integ) => {
-                    let (integ, res) =
-                        run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
-                    let (t, stats) = (integ.t(), *integ.stats());
-                    (Some(integ.into_problem()), stats, t, res)
-                }
-                Err(e) => (None, Stats::default(), t, Err(start_err(e))),
-            },
+        let started = match opts.solver {
+            SolverChoice::DormandPrince => new_segment(
+                DormandPrince::new(sys, t, &x, opts.solver_options.clone()),
+                DormandPrince::into_problem,
+                opts,
+                &mut ts,
+                &mut out,
+                &mut k,
+                progress,
+            ),
+            SolverChoice::Ndf => new_segment(
+                Ndf::new(sys, t, &x, opts.solver_options.clone()),
+                Ndf::into_problem,
+                opts,
+                &mut ts,
+                &mut out,
+                &mut k,
+                progress,
+            ),
+        };
+        let (sys, seg_stats, t_seg, res) = match started {
+            Ok((sys, stats, t, res)) => (Some(sys), stats, t, res),
+            Err(e) => (None, Stats::default(), t, Err(start_err(e))),
         };
         add_stats(&mut stats, &seg_stats);
         match res {
@@ -395,6 +397,28 @@ impl ZenoGuard {
 /// Row `i` of a row-major table `v` of rows of `width` values.
 fn row(v: &[f64], width: usize, i: usize) -> &[f64] {
     &v[i * width..(i + 1) * width]
+}
+
+/// The system after a segment, the integrator's stats, the time reached and
+/// how the segment ended.
+type SegmentRun = (System, Stats, f64, Result<SegmentEnd, EngineError>);
+
+/// A segment run by a newly started integrator ([`run_segment`]): the system
+/// back (`into_problem`), the integrator's stats, the time reached and how
+/// the segment ended; the integrator's start error if it did not start (the
+/// system is then gone with it).
+fn new_segment<I: Integrator<System>>(
+    started: Result<I, IntegratorError>,
+    into_problem: fn(I) -> System,
+    opts: &SimulationOptions,
+    ts: &mut TimeSeries,
+    out: &mut [f64],
+    k: &mut u64,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SegmentRun, IntegratorError> {
+    let (integ, res) = run_segment(started?, opts, ts, out, k, progress);
+    let (t, stats) = (integ.t(), *integ.stats());
+    Ok((into_problem(integ), stats, t, res))
 }
 
 /// Why a segment of integration (one integrator, one state layout) ended.
