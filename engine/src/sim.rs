@@ -81,23 +81,19 @@ impl TimeSeries {
     }
     /// Coordinates at row `i`.
     pub fn q_row(&self, i: usize) -> &[f64] {
-        let n = self.coordinate_names.len();
-        &self.q[i * n..(i + 1) * n]
+        row(&self.q, self.coordinate_names.len(), i)
     }
     /// Velocities at row `i`.
     pub fn qdot_row(&self, i: usize) -> &[f64] {
-        let n = self.coordinate_names.len();
-        &self.qdot[i * n..(i + 1) * n]
+        row(&self.qdot, self.coordinate_names.len(), i)
     }
     /// Multipliers at row `i`.
     pub fn lambda_row(&self, i: usize) -> &[f64] {
-        let n = self.multiplier_names.len();
-        &self.lambda[i * n..(i + 1) * n]
+        row(&self.lambda, self.multiplier_names.len(), i)
     }
     /// Element outputs at row `i`.
     pub fn outputs_row(&self, i: usize) -> &[f64] {
-        let n = self.output_names.len();
-        &self.outputs[i * n..(i + 1) * n]
+        row(&self.outputs, self.output_names.len(), i)
     }
     /// A coordinate's time series by name (`"body.y"`).
     pub fn coordinate(&self, name: &str) -> Option<Vec<f64>> {
@@ -287,27 +283,29 @@ pub fn simulate_with_progress(
     loop {
         let sys = system.take().expect("the system between segments");
         // (system, integrator stats, t reached, result)
-        let (sys, seg_stats, t_seg, res) = match opts.solver {
-            SolverChoice::DormandPrince => {
-                match DormandPrince::new(sys, t, &x, opts.solver_options.clone()) {
-                    Ok(integ) => {
-                        let (integ, res) =
-                            run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
-                        let (t, stats) = (integ.t(), *integ.stats());
-                        (Some(integ.into_problem()), stats, t, res)
-                    }
-                    Err(e) => (None, Stats::default(), t, Err(start_err(e))),
-                }
-            }
-            SolverChoice::Ndf => match Ndf::new(sys, t, &x, opts.solver_options.clone()) {
-                Ok(integ) => {
-                    let (integ, res) =
-                        run_segment(integ, opts, &mut ts, &mut out, &mut k, progress);
-                    let (t, stats) = (integ.t(), *integ.stats());
-                    (Some(integ.into_problem()), stats, t, res)
-                }
-                Err(e) => (None, Stats::default(), t, Err(start_err(e))),
-            },
+        let started = match opts.solver {
+            SolverChoice::DormandPrince => new_segment(
+                DormandPrince::new(sys, t, &x, opts.solver_options.clone()),
+                DormandPrince::into_problem,
+                opts,
+                &mut ts,
+                &mut out,
+                &mut k,
+                progress,
+            ),
+            SolverChoice::Ndf => new_segment(
+                Ndf::new(sys, t, &x, opts.solver_options.clone()),
+                Ndf::into_problem,
+                opts,
+                &mut ts,
+                &mut out,
+                &mut k,
+                progress,
+            ),
+        };
+        let (sys, seg_stats, t_seg, res) = match started {
+            Ok((sys, stats, t, res)) => (Some(sys), stats, t, res),
+            Err(e) => (None, Stats::default(), t, Err(start_err(e))),
         };
         add_stats(&mut stats, &seg_stats);
         match res {
@@ -396,6 +394,33 @@ impl ZenoGuard {
     }
 }
 
+/// Row `i` of a row-major table `v` of rows of `width` values.
+fn row(v: &[f64], width: usize, i: usize) -> &[f64] {
+    &v[i * width..(i + 1) * width]
+}
+
+/// The system after a segment, the integrator's stats, the time reached and
+/// how the segment ended.
+type SegmentRun = (System, Stats, f64, Result<SegmentEnd, EngineError>);
+
+/// A segment run by a newly started integrator ([`run_segment`]): the system
+/// back (`into_problem`), the integrator's stats, the time reached and how
+/// the segment ended; the integrator's start error if it did not start (the
+/// system is then gone with it).
+fn new_segment<I: Integrator<System>>(
+    started: Result<I, IntegratorError>,
+    into_problem: fn(I) -> System,
+    opts: &SimulationOptions,
+    ts: &mut TimeSeries,
+    out: &mut [f64],
+    k: &mut u64,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SegmentRun, IntegratorError> {
+    let (integ, res) = run_segment(started?, opts, ts, out, k, progress);
+    let (t, stats) = (integ.t(), *integ.stats());
+    Ok((into_problem(integ), stats, t, res))
+}
+
 /// Why a segment of integration (one integrator, one state layout) ended.
 enum SegmentEnd {
     /// At the end time.
@@ -417,7 +442,6 @@ fn find_joint_crossing<I: Integrator<System>>(
     if joints.is_empty() {
         return Ok(None);
     }
-    let (t0, t1) = (integ.t_previous(), integ.t());
     let nb = s_prev.len();
     let mut best: Option<(f64, usize)> = None;
     for b in 0..nb {
@@ -429,26 +453,7 @@ fn find_joint_crossing<I: Integrator<System>>(
             .find(|&j| (s0 < j && j <= s1) || (s1 <= j && j < s0));
         let Some(sj) = crossed else { continue };
         let dir = if s1 >= s0 { 1.0 } else { -1.0 };
-        let (mut lo, mut hi) = (t0, t1);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            integ
-                .interpolate_in_place(mid, x)
-                .map_err(|e| EngineError::Integrator {
-                    time: mid,
-                    reason: e.to_string(),
-                })?;
-            integ.problem_mut().evaluate_for_output(mid, x)?;
-            let s = integ.problem().q()[6 * b];
-            if dir * (s - sj) >= 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let hi = bisect_last_step(integ, x, |sys| dir * (sys.q()[6 * b] - sj) >= 0.0)?;
         if best.is_none_or(|(tb, _)| hi < tb) {
             best = Some((hi, b));
         }
@@ -486,7 +491,7 @@ fn record_until<I: Integrator<System>>(
 /// Track joints where the track frame's rate jumps (cant rate, curvature)
 /// are events: the crossing time of each body is located on the dense output,
 /// the body's coordinate velocities are remapped so that its absolute
-/// velocity is continuous ([`System::cross_track_joint_in_place`]) and the
+/// velocity is continuous (the system's `cross_track_joint_in_place`) and the
 /// integrator restarts there.
 ///
 /// A unilateral switch ([`System::switch_unilateral`]) changes the state's
@@ -523,9 +528,30 @@ fn locate_unilateral<I: Integrator<System>>(
     x: &mut [f64],
     row_now: usize,
 ) -> Result<(f64, usize), EngineError> {
-    let (t0, t1) = (integ.t_previous(), integ.t());
-    let (mut lo, mut hi) = (t0, t1);
     let mut row = row_now;
+    let hi = bisect_last_step(integ, x, |sys| match sys.pending_unilateral() {
+        Some(u) => {
+            row = u;
+            true
+        }
+        None => false,
+    })?;
+    Ok((hi, row))
+}
+
+/// Bisection on the dense output of the last step `(t_previous, t]` for
+/// the earliest time at which `passed` holds (it holds at `t`, not at
+/// `t_previous`): the system is evaluated at each midpoint
+/// ([`System::evaluate_for_output`]) and `passed` is asked there; at most 60
+/// halvings, fewer when the interval reaches round-off. Returns the upper
+/// end of the final interval (where `passed` holds); `x` holds the last
+/// midpoint's state.
+fn bisect_last_step<I: Integrator<System>>(
+    integ: &mut I,
+    x: &mut [f64],
+    mut passed: impl FnMut(&mut System) -> bool,
+) -> Result<f64, EngineError> {
+    let (mut lo, mut hi) = (integ.t_previous(), integ.t());
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
@@ -538,15 +564,13 @@ fn locate_unilateral<I: Integrator<System>>(
                 reason: e.to_string(),
             })?;
         integ.problem_mut().evaluate_for_output(mid, x)?;
-        match integ.problem_mut().pending_unilateral() {
-            Some(u) => {
-                hi = mid;
-                row = u;
-            }
-            None => lo = mid,
+        if passed(integ.problem_mut()) {
+            hi = mid;
+        } else {
+            lo = mid;
         }
     }
-    Ok((hi, row))
+    Ok(hi)
 }
 
 /// [`run_integrator`]'s loop, ending at the end time or at the first
