@@ -10,6 +10,11 @@
 # Environment:
 #   ELASTIC_END_TIME  simulated seconds of the elastic-1 bogie run (default:
 #                     the scenario's own end time, 8 s: about 4 min here)
+#   ELASTIC_CONTACT   contact preset of that run (default elastic-1)
+#   ELASTIC_RESCAN    if set, the elastic run's contact.rescan_interval
+#                     (0: full scan at every evaluation, the default; N > 0:
+#                     warm start from the last accepted step)
+#   ELASTIC_ONLY=1    skip the scenarios' own-contact runs
 #   KEEP=1            keep the callgrind output (printed at the end)
 #   RAILKEC_BIN=PATH  measure this railkec binary instead of building one
 #                     (e.g. a release build of an older commit)
@@ -131,12 +136,19 @@ else
     echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), $(date -u +%Y-%m-%d), valgrind $(valgrind --version)"
 fi
 printf '%-34s %12s %12s %12s %12s %12s\n' case "whole" "model build" "simulation" "output" "rest"
-for s in "${cases[@]}"; do
-    measure "$(basename "$s" .toml) (own contact)" "$(realpath "$s")"
-done
+if [[ "${ELASTIC_ONLY:-0}" != 1 ]]; then
+    for s in "${cases[@]}"; do
+        measure "$(basename "$s" .toml) (own contact)" "$(realpath "$s")"
+    done
+fi
 if [[ $# -eq 0 ]]; then
-    elastic=("$root/scenarios/bogie_r1000.toml" --contact elastic-1)
-    label="bogie_r1000 elastic-1"
+    preset=${ELASTIC_CONTACT:-elastic-1}
+    elastic=("$root/scenarios/bogie_r1000.toml" --contact "$preset")
+    label="bogie_r1000 $preset"
+    if [[ -n "${ELASTIC_RESCAN:-}" ]]; then
+        elastic+=(--set "contact.rescan_interval=$ELASTIC_RESCAN")
+        label="$label rescan $ELASTIC_RESCAN"
+    fi
     if [[ -n "${ELASTIC_END_TIME:-}" ]]; then
         elastic+=(--end-time "$ELASTIC_END_TIME")
         label="$label ${ELASTIC_END_TIME} s"

@@ -212,6 +212,9 @@ impl WheelsetContactForces {
 pub struct ElasticCounters {
     /// Contact evaluations (one per force-element call or library call).
     pub evaluations: u64,
+    /// Searches at accepted states ([`ElasticWheelsetContact::accept_pose`],
+    /// the engine's `step_accepted` with the warm start on; no forces).
+    pub accepted_searches: u64,
     /// Patches whose forces were computed.
     pub patches: u64,
     /// The search's counters.
@@ -230,6 +233,7 @@ pub struct ElasticWheelsetContact {
     creep_material: (f64, f64),
     last: WheelsetContactForces,
     evaluations: u64,
+    accepted_searches: u64,
     patch_count: u64,
     hertz: HertzTable,
 }
@@ -271,6 +275,7 @@ impl ElasticWheelsetContact {
             settings,
             last: WheelsetContactForces::default(),
             evaluations: 0,
+            accepted_searches: 0,
             patch_count: 0,
             hertz: HertzTable::new()?,
         })
@@ -295,6 +300,7 @@ impl ElasticWheelsetContact {
     pub fn counters(&self) -> ElasticCounters {
         ElasticCounters {
             evaluations: self.evaluations,
+            accepted_searches: self.accepted_searches,
             patches: self.patch_count,
             search: self.search.counters(),
         }
@@ -303,6 +309,7 @@ impl ElasticWheelsetContact {
     /// Zeroes the counters.
     pub fn reset_counters(&mut self) {
         self.evaluations = 0;
+        self.accepted_searches = 0;
         self.patch_count = 0;
         self.search.reset_counters();
     }
@@ -312,14 +319,70 @@ impl ElasticWheelsetContact {
         self.search.reset_warm_start();
     }
 
+    /// Whether the search warm-starts: [`SearchSettings::rescan_interval`]
+    /// above zero. The engine element then stores the warm start at accepted
+    /// states only ([`Self::accept_pose`], called by `step_accepted`) and
+    /// evaluates read-only from it ([`Self::evaluate_from_accepted_in_place`]).
+    pub fn warm_start(&self) -> bool {
+        self.settings.search.rescan_interval > 0
+    }
+
+    /// Stores the warm start of the search at an accepted pose: a search
+    /// in updating mode ([`ContactSearch::search_in_place`]: tracks or
+    /// rescans by the rescan policy and stores the zones as the seeds of the
+    /// next searches). No forces. On a failed search the warm start is
+    /// forgotten (the next evaluation scans) and the error returned.
+    /// Allocation-free.
+    pub fn accept_pose(
+        &mut self,
+        pose: &WheelsetPose3d,
+        rails: &RailIrregularitySample,
+    ) -> Result<(), ElasticError> {
+        self.accepted_searches += 1;
+        let mut zones = WheelsetZones::default();
+        let res = self.search.search_in_place(pose, rails, &mut zones);
+        if res.is_err() {
+            self.search.reset_warm_start();
+        }
+        res
+    }
+
+    /// As [`Self::evaluate_in_place`], but the search starts from the warm
+    /// start stored by the last [`Self::accept_pose`] and does not update it
+    /// ([`ContactSearch::search_from_stored_in_place`]): the result depends
+    /// only on the arguments and that accepted pose, not on evaluations in
+    /// between. With the warm start off (`rescan_interval = 0`) it is the
+    /// cold search, as [`Self::evaluate_in_place`].
+    pub fn evaluate_from_accepted_in_place(
+        &mut self,
+        pose: &WheelsetPose3d,
+        rails: &RailIrregularitySample,
+        motion: &WheelsetMotion,
+    ) -> Result<&WheelsetContactForces, ElasticError> {
+        self.evaluate(pose, rails, motion, false)
+    }
+
     /// Contact forces for a prescribed pose (local track frame at the
     /// wheelset's `s`), rail irregularity offsets and wheelset motion.
-    /// Allocation-free; the result is also kept as [`Self::last`].
+    /// Allocation-free; the result is also kept as [`Self::last`]. With the
+    /// warm start on, this call updates it (every call seeds the next:
+    /// a marching library user's warm start); the engine element uses
+    /// [`Self::accept_pose`] and [`Self::evaluate_from_accepted_in_place`].
     pub fn evaluate_in_place(
         &mut self,
         pose: &WheelsetPose3d,
         rails: &RailIrregularitySample,
         motion: &WheelsetMotion,
+    ) -> Result<&WheelsetContactForces, ElasticError> {
+        self.evaluate(pose, rails, motion, true)
+    }
+
+    fn evaluate(
+        &mut self,
+        pose: &WheelsetPose3d,
+        rails: &RailIrregularitySample,
+        motion: &WheelsetMotion,
+        update: bool,
     ) -> Result<&WheelsetContactForces, ElasticError> {
         if !(motion.velocity.iter().all(|v| v.is_finite())
             && motion.angular_velocity.iter().all(|v| v.is_finite()))
@@ -330,7 +393,12 @@ impl ElasticWheelsetContact {
         }
         self.evaluations += 1;
         let mut res = WheelsetContactForces::default();
-        self.search.search_in_place(pose, rails, &mut res.zones)?;
+        if update {
+            self.search.search_in_place(pose, rails, &mut res.zones)?;
+        } else {
+            self.search
+                .search_from_stored_in_place(pose, rails, &mut res.zones)?;
+        }
         let c = Vector3::new(0.0, pose.y, pose.z);
         let speed = motion.velocity.x.abs().max(self.settings.creep.min_speed);
         let mut k = 0;
@@ -453,6 +521,19 @@ impl PatchClass {
     }
 }
 
+/// The wheelset pose (local track frame at its `s`) and the rail
+/// irregularity offsets there, for the state in `ctx`.
+fn pose_of(ctx: &ForceContext, b: BodyHandle) -> (WheelsetPose3d, RailIrregularitySample) {
+    let q = ctx.body_q(b);
+    let pose = WheelsetPose3d {
+        y: q[1],
+        z: q[2],
+        roll: q[3],
+        yaw: q[5],
+    };
+    (pose, ctx.track().irregularity_at(q[0]))
+}
+
 const OUTPUT_SLOTS: usize = 2;
 /// Outputs shared with the KEC contact (same names, so runs compare column
 /// by column): per wheel `fn` total normal force, `tread_fn` (patches with
@@ -499,28 +580,27 @@ impl ForceElement for ElasticWheelsetContact {
         &self.bodies
     }
 
+    /// The forces at the state in `ctx`. With the warm start on
+    /// ([`ElasticWheelsetContact::warm_start`]) the search starts from the
+    /// last accepted state ([`Self::step_accepted`]) and stores nothing, so
+    /// every trial, Jacobian and output evaluation within a step starts
+    /// from the same state.
     fn add_forces_in_place(
         &mut self,
         ctx: &ForceContext,
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
         let b = self.bodies[0];
-        let q = ctx.body_q(b);
         let kin = ctx.kinematics(b);
-        let pose = WheelsetPose3d {
-            y: q[1],
-            z: q[2],
-            roll: q[3],
-            yaw: q[5],
-        };
-        let rails = ctx.track().irregularity_at(q[0]);
+        let (pose, rails) = pose_of(ctx, b);
         let at = kin.track_rotation;
         let motion = WheelsetMotion {
             velocity: kin.velocity_track,
             angular_velocity: at.transpose() * kin.omega,
         };
         let t = ctx.t();
-        match self.evaluate_in_place(&pose, &rails, &motion) {
+        let update = !self.warm_start();
+        match self.evaluate(&pose, &rails, &motion, update) {
             Ok(res) => {
                 let c = Vector3::new(0.0, pose.y, pose.z);
                 for p in res.patches() {
@@ -539,7 +619,21 @@ impl ForceElement for ElasticWheelsetContact {
         }
     }
 
-    /// `contact_evaluations` (element calls), `coarse_scans`,
+    /// True with the warm start on ([`ElasticWheelsetContact::warm_start`]).
+    fn uses_step_accepted(&self) -> bool {
+        self.warm_start()
+    }
+
+    /// Stores the warm start at the accepted state
+    /// ([`ElasticWheelsetContact::accept_pose`]); a failed search forgets it
+    /// (the next evaluation scans, and reports the failure if it persists).
+    fn step_accepted(&mut self, ctx: &ForceContext) {
+        let (pose, rails) = pose_of(ctx, self.bodies[0]);
+        let _ = self.accept_pose(&pose, &rails);
+    }
+
+    /// `contact_evaluations` (element calls), `accepted_searches`
+    /// (warm-start searches at accepted states), `coarse_scans`,
     /// `surface_evaluations`, `newton_iterations` (our analogue of the
     /// paper's Table 5 "contact constraints evaluations"), `newton_failures`,
     /// `saddle_searches`, `saddle_failures` (search module docs, "Persistence"),
@@ -548,6 +642,7 @@ impl ForceElement for ElasticWheelsetContact {
         let c = self.counters();
         vec![
             ("contact_evaluations", c.evaluations),
+            ("accepted_searches", c.accepted_searches),
             ("coarse_scans", c.search.coarse_scans),
             ("surface_evaluations", c.search.surface_evaluations),
             ("newton_iterations", c.search.newton_iterations),

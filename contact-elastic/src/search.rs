@@ -587,16 +587,29 @@ impl Seed {
     }
 }
 
+/// The warm-start state of a [`ContactSearch`]: everything a search reads
+/// from earlier searches (module docs, "Warm start and rescan policy").
+/// Small and `Copy`, so a read-only search
+/// ([`ContactSearch::search_from_stored_in_place`]) runs on a copy.
+#[derive(Debug, Clone, Copy, Default)]
+struct WarmStart {
+    /// Per wheel, the zones' surface parameters of the last search.
+    seeds: [[Seed; MAX_ZONES]; 2],
+    n_seeds: [usize; 2],
+    /// Pose of the last coarse scan (`None`: the next search scans).
+    scan_pose: Option<WheelsetPose3d>,
+    /// Searches since that scan.
+    since_scan: u32,
+    /// Per wheel, the conformal stretch of the last scan (grid indices).
+    conformal: [Option<(usize, usize)>; 2],
+}
+
 /// The online contact search of one wheelset, with its warm-start state.
 #[derive(Debug, Clone)]
 pub struct ContactSearch {
     geometry: ElasticGeometry,
     settings: SearchSettings,
-    seeds: [[Seed; MAX_ZONES]; 2],
-    n_seeds: [usize; 2],
-    scan_pose: Option<WheelsetPose3d>,
-    since_scan: u32,
-    conformal: [Option<(usize, usize)>; 2],
+    warm: WarmStart,
     counters: SearchCounters,
 }
 
@@ -645,11 +658,7 @@ impl ContactSearch {
         Ok(Self {
             geometry,
             settings,
-            seeds: [[Seed::default(); MAX_ZONES]; 2],
-            n_seeds: [0; 2],
-            scan_pose: None,
-            since_scan: 0,
-            conformal: [None; 2],
+            warm: WarmStart::default(),
             counters: SearchCounters::default(),
         })
     }
@@ -676,16 +685,16 @@ impl ContactSearch {
 
     /// Forgets the warm-start state (the next search scans).
     pub fn reset_warm_start(&mut self) {
-        self.scan_pose = None;
-        self.n_seeds = [0; 2];
+        self.warm.scan_pose = None;
+        self.warm.n_seeds = [0; 2];
     }
 
     fn needs_scan(&self, pose: &WheelsetPose3d) -> bool {
-        let Some(p) = self.scan_pose else {
+        let Some(p) = self.warm.scan_pose else {
             return true;
         };
         let s = &self.settings;
-        self.since_scan >= s.rescan_interval
+        self.warm.since_scan >= s.rescan_interval
             || (pose.y - p.y).abs() > s.rescan_distance
             || (pose.z - p.z).abs() > s.rescan_distance
             || (pose.roll - p.roll).abs() > s.rescan_angle
@@ -725,15 +734,37 @@ impl ContactSearch {
             for side in Side::BOTH {
                 self.scan_side(side, pose, &frame, rails, out.side_mut(side), false)?;
             }
-            self.scan_pose = Some(*pose);
-            self.since_scan = 0;
+            self.warm.scan_pose = Some(*pose);
+            self.warm.since_scan = 0;
         } else {
-            self.since_scan += 1;
+            self.warm.since_scan += 1;
         }
         for side in Side::BOTH {
             self.persistence(side, &frame, rails, out.side_mut(side));
         }
         Ok(())
+    }
+
+    /// As [`Self::search_in_place`] (same rescan policy, same tracking from
+    /// the stored seeds, same saddles and effective depths), but read-only
+    /// in its warm-start state: the search runs on a copy of the stored
+    /// state (seeds, scan pose, searches since the scan, conformal
+    /// stretches), which is then dropped. Its result is a function of `pose`,
+    /// `rails` and the state stored by the last [`Self::search_in_place`]
+    /// alone, whatever read-only searches came in between. Only the counters
+    /// change. The engine force element stores the state at accepted steps
+    /// and searches read-only at every trial, Jacobian and output evaluation
+    /// ([`crate::ElasticWheelsetContact`], `step_accepted`).
+    pub fn search_from_stored_in_place(
+        &mut self,
+        pose: &WheelsetPose3d,
+        rails: &RailIrregularitySample,
+        out: &mut WheelsetZones,
+    ) -> Result<(), ElasticError> {
+        let stored = self.warm;
+        let res = self.search_in_place(pose, rails, out);
+        self.warm = stored;
+        res
     }
 
     /// Effective penetrations of one wheel's zones (module docs,
@@ -932,13 +963,13 @@ impl ContactSearch {
         out: &mut SideZones,
     ) -> bool {
         let k = side_index(side);
-        let n = self.n_seeds[k];
+        let n = self.warm.n_seeds[k];
         if n == 0 {
             return false;
         }
         out.clear();
         for i in 0..n {
-            let s = self.seeds[k][i];
+            let s = self.warm.seeds[k][i];
             match self.newton(side, frame, rails, s.wheel_y, s.theta(), s.rail_y) {
                 Some(z) => {
                     if z.penetration < -self.settings.candidate_gap || is_duplicate(out, &z) {
@@ -961,7 +992,7 @@ impl ContactSearch {
         zones.zones[..zones.len].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
         for (i, z) in zones.all().iter().enumerate() {
             let (sin_t, cos_t) = z.theta.sin_cos();
-            self.seeds[k][i] = Seed {
+            self.warm.seeds[k][i] = Seed {
                 wheel_y: z.wheel_y,
                 sin_t,
                 cos_t,
@@ -970,7 +1001,7 @@ impl ContactSearch {
                 ngap: -z.penetration,
             };
         }
-        self.n_seeds[k] = zones.len;
+        self.warm.n_seeds[k] = zones.len;
     }
 
     /// Coarse scan of one wheel. `local`: only the conformal stretch found
@@ -991,7 +1022,7 @@ impl ContactSearch {
         let n = ((wb - wa) / h).floor() as usize;
         let y0 = wa + 0.5 * ((wb - wa) - n as f64 * h);
         let (i_start, i_end) = if local {
-            match self.conformal[side_index(side)] {
+            match self.warm.conformal[side_index(side)] {
                 Some((a, b)) => (a.saturating_sub(2), (b + 2).min(n)),
                 None => return Ok(()),
             }
@@ -1112,7 +1143,7 @@ impl ContactSearch {
                     None => {
                         self.counters.newton_failures += 1;
                         if !is_extra {
-                            self.scan_pose = None;
+                            self.warm.scan_pose = None;
                         }
                     }
                 }
@@ -1122,7 +1153,7 @@ impl ContactSearch {
             }
             return Ok(());
         }
-        self.conformal[side_index(side)] = conformal;
+        self.warm.conformal[side_index(side)] = conformal;
         out.clear();
         for (k, c) in cand[..n_cand]
             .iter()

@@ -155,14 +155,17 @@ pub fn contact_model(c: &ContactSpec) -> Result<ContactModel, VehicleError> {
             k.split = c.kec_split;
             ContactModel::Kec(k)
         }
-        ContactMethod::Elastic => ContactModel::Elastic(ElasticSettings::new(
-            contact_elastic::NormalLaw::new(c.k_h, c.c_h).map_err(|source| {
-                VehicleError::Elastic {
-                    what: "contact.k_h/c_h".into(),
-                    source,
-                }
-            })?,
-        )),
+        ContactMethod::Elastic => {
+            let mut e =
+                ElasticSettings::new(contact_elastic::NormalLaw::new(c.k_h, c.c_h).map_err(
+                    |source| VehicleError::Elastic {
+                        what: "contact.k_h/c_h".into(),
+                        source,
+                    },
+                )?);
+            e.search.rescan_interval = c.elastic_rescan_interval;
+            ContactModel::Elastic(e)
+        }
     })
 }
 

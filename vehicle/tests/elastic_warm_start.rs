@@ -1,0 +1,130 @@
+//! The elastic contact's warm start from the last accepted step
+//! (`[contact] rescan_interval > 0`, contact-elastic `step_accepted`) on the
+//! bogie of scenarios/bogie_r1000.toml with elastic-1, started on the curve
+//! so that it runs into flange-root contact: (a) the run does not depend
+//! on the output interval (the output evaluations at interpolated times
+//! change nothing the next step reads), (b) it agrees with the default
+//! full scan at every evaluation.
+
+use std::path::Path;
+
+use vehicle::scenario::{Override, read_scenario_with};
+
+fn run(o: &[Override]) -> vehicle::RunResult {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/bogie_r1000.toml");
+    let mut all = vec![
+        Override::new("contact.method", "\"elastic-1\""),
+        Override::new("motion.start_s_m", "28.0"),
+        Override::new("scenario.end_time_s", "1.0"),
+    ];
+    all.extend_from_slice(o);
+    let s = read_scenario_with(&file, &all).expect("scenario");
+    let r = vehicle::scenario::vehicle(&s)
+        .and_then(|b| b.build())
+        .expect("model")
+        .run();
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    r
+}
+
+fn warm() -> Override {
+    Override::new("contact.rescan_interval", "200")
+}
+
+/// The rows of `b` at the output times of `a` (every time of `a` is one of
+/// `b`'s), coordinates and velocities.
+fn common_rows(a: &vehicle::RunResult, b: &vehicle::RunResult) -> Vec<(usize, usize)> {
+    a.series
+        .t
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let j = b
+                .series
+                .t
+                .iter()
+                .position(|u| (u - t).abs() < 1e-12)
+                .unwrap_or_else(|| panic!("output time {t} s missing"));
+            (i, j)
+        })
+        .collect()
+}
+
+/// (a) History independence: the warm-started run at output intervals
+/// 0.01 s and 0.005 s takes the same steps (count, RHS evaluations,
+/// Jacobians) and has bit-identical coordinates and velocities at the
+/// common output times. Before the accepted-step hook the warm start
+/// continued from the last evaluation, output evaluations included, and
+/// the R = 100 m wheelset changed with the output interval.
+#[test]
+fn warm_started_run_does_not_depend_on_the_output_interval() {
+    let a = run(&[warm(), Override::new("output.interval_s", "0.01")]);
+    let b = run(&[warm(), Override::new("output.interval_s", "0.005")]);
+    let (sa, sb) = (&a.summary.stats, &b.summary.stats);
+    eprintln!("0.01 s: {sa:?}\n0.005 s: {sb:?}");
+    assert_eq!(
+        (sa.steps, sa.rejected_steps, sa.rhs_evals, sa.jacobian_evals),
+        (sb.steps, sb.rejected_steps, sb.rhs_evals, sb.jacobian_evals)
+    );
+    let rows = common_rows(&a, &b);
+    assert!(rows.len() >= 100);
+    for (i, j) in rows {
+        assert_eq!(
+            a.series.q_row(i),
+            b.series.q_row(j),
+            "q at t = {}",
+            a.series.t[i]
+        );
+        let n = a.series.coordinate_names.len();
+        assert_eq!(
+            a.series.qdot[i * n..(i + 1) * n],
+            b.series.qdot[j * n..(j + 1) * n],
+            "qdot at t = {}",
+            a.series.t[i]
+        );
+    }
+}
+
+/// (b) Warm start against the default full scan at every evaluation: the
+/// same run's wheelset and frame coordinates agree at every output time
+/// within 0.01 mm (y, z) and 0.01 mrad (roll, yaw), the bound asked of the
+/// bogie's stationary values (issue 14). Measured on 2026-12-22: at most
+/// 3.7e-7 m and 2.8e-7 rad apart, with 2015 against 2012 steps: the zones
+/// are the same, the Newton iterations start from other points and
+/// converge within the search tolerance, and the integrator's step
+/// sequence then drifts apart within its own error control. A missed or
+/// spurious flange-root zone (a few um deep carries kN) would move a
+/// wheelset by tenths of a millimetre.
+#[test]
+fn warm_started_run_agrees_with_the_full_scan() {
+    let cold = run(&[]);
+    let warm = run(&[warm()]);
+    let (sc, sw) = (&cold.summary.stats, &warm.summary.stats);
+    eprintln!("cold: {sc:?}\nwarm: {sw:?}");
+    let n = cold.series.coordinate_names.len();
+    let (mut worst_len, mut worst_ang) = (0.0f64, 0.0f64);
+    for (i, j) in common_rows(&cold, &warm) {
+        let (a, b) = (cold.series.q_row(i), warm.series.q_row(j));
+        for k in 0..n.min(18) {
+            let d = (a[k] - b[k]).abs();
+            match k % 6 {
+                1 | 2 => worst_len = worst_len.max(d),
+                3 | 5 => worst_ang = worst_ang.max(d),
+                _ => {}
+            }
+        }
+    }
+    eprintln!("worst difference: {worst_len:e} m, {worst_ang:e} rad");
+    assert!(worst_len < 1e-5, "{worst_len:e} m apart (bound 0.01 mm)");
+    assert!(
+        worst_ang < 1e-5,
+        "{worst_ang:e} rad apart (bound 0.01 mrad)"
+    );
+    // The warm path was taken: far fewer Newton iterations per step.
+    assert!(
+        (sw.contact_evals as f64) < 0.8 * sc.contact_evals as f64,
+        "warm {} vs cold {} contact Newton iterations",
+        sw.contact_evals,
+        sc.contact_evals
+    );
+}
