@@ -1,5 +1,5 @@
 //! The elastic contact's warm start from the last accepted step
-//! (`[contact] rescan_interval > 0`, contact-elastic `step_accepted`) on the
+//! (`[contact] rescan_interval > 0`; contact-elastic `step_accepted`) on the
 //! bogie of scenarios/bogie_r1000.toml with elastic-1, started on the curve
 //! so that it runs into flange-root contact: (a) the run does not depend
 //! on the output interval (the output evaluations at interpolated times
@@ -29,6 +29,11 @@ fn run(o: &[Override]) -> vehicle::RunResult {
 
 fn warm() -> Override {
     Override::new("contact.rescan_interval", "200")
+}
+
+/// The full coarse scan at every evaluation (history-free by construction).
+fn cold() -> Override {
+    Override::new("contact.rescan_interval", "0")
 }
 
 /// The rows of `b` at the output times of `a` (every time of `a` is one of
@@ -97,7 +102,7 @@ fn warm_started_run_does_not_depend_on_the_output_interval() {
 /// wheelset by tenths of a millimetre.
 #[test]
 fn warm_started_run_agrees_with_the_full_scan() {
-    let cold = run(&[]);
+    let cold = run(&[cold()]);
     let warm = run(&[warm()]);
     let (sc, sw) = (&cold.summary.stats, &warm.summary.stats);
     eprintln!("cold: {sc:?}\nwarm: {sw:?}");
@@ -127,4 +132,45 @@ fn warm_started_run_agrees_with_the_full_scan() {
         sw.contact_evals,
         sc.contact_evals
     );
+}
+
+/// (a) on the case that showed the history dependence (docs/assumptions.md,
+/// R = 100 m item 3b: before the accepted-step hook the warm-started run
+/// changed with the output interval): the R = 100 m wheelset with
+/// elastic-1 and the warm start, 3.5 s (onto the flange root, where warm
+/// and cold searches disagree most), at output intervals 0.01 s and
+/// 0.002 s: same steps, bit-identical states at the common output times.
+#[test]
+fn warm_started_r100_run_does_not_depend_on_the_output_interval() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/wheelset_r100.toml");
+    let go = |interval: &str| {
+        let o = [
+            Override::new("contact.method", "\"elastic-1\""),
+            Override::new("scenario.end_time_s", "3.5"),
+            Override::new("output.interval_s", interval),
+            warm(),
+        ];
+        let s = read_scenario_with(&file, &o).expect("scenario");
+        let r = vehicle::scenario::vehicle(&s)
+            .and_then(|b| b.build())
+            .expect("model")
+            .run();
+        assert!(r.failure.is_none(), "{:?}", r.failure);
+        r
+    };
+    let (a, b) = (go("0.01"), go("0.002"));
+    let (sa, sb) = (&a.summary.stats, &b.summary.stats);
+    eprintln!("0.01 s: {sa:?}\n0.002 s: {sb:?}");
+    assert_eq!(
+        (sa.steps, sa.rejected_steps, sa.rhs_evals, sa.jacobian_evals),
+        (sb.steps, sb.rejected_steps, sb.rhs_evals, sb.jacobian_evals)
+    );
+    for (i, j) in common_rows(&a, &b) {
+        assert_eq!(
+            a.series.q_row(i),
+            b.series.q_row(j),
+            "q at t = {}",
+            a.series.t[i]
+        );
+    }
 }
