@@ -57,9 +57,15 @@
 //! positive interval, between scans each wheel's zones are re-solved by
 //! Newton from their last solution (2-3 iterations for integrator-sized
 //! changes of the pose); warm and cold results can then differ on conformal
-//! stretches, which makes the force depend on the evaluation history (the
-//! R = 100 m wheelset run changed with the output interval). A coarse scan
-//! of both wheels is made when
+//! stretches. [`ContactSearch::search_in_place`] stores its result as the
+//! next search's start; [`ContactSearch::search_from_stored_in_place`] runs
+//! the same search on a copy of the stored state and keeps nothing. The
+//! engine force element stores at accepted steps only and searches
+//! read-only at every other evaluation, so its forces depend on the pose and
+//! the last accepted step, not on the evaluation history (before, the
+//! R = 100 m wheelset run changed with the output interval;
+//! docs/assumptions.md, "Elastic contact: warm start from the accepted
+//! step"). A coarse scan of both wheels is made when
 //!
 //! * there is no previous solution, or a tracked zone fails to converge, or
 //!   leaves the profiles, or two zones merge;
@@ -181,12 +187,14 @@ pub struct SearchSettings {
     /// either end's vertical gap below 3 mm is sampled at this step (module
     /// docs, "steep stretches").
     pub steep_scan_step: f64,
-    /// Rescan after this many searches (default 0: every search is a full
-    /// scan, so the contact force is a function of the pose alone). With a
-    /// warm start (e.g. 200) the force depends on the evaluation history
-    /// where warm and cold searches disagree (conformal stretches): the
-    /// R = 100 m wheelset run then changed with the output interval
-    /// (docs/assumptions.md, "Elastic contact").
+    /// Rescan after this many updating searches (default 0: every search is
+    /// a full scan, so the contact force is a function of the pose alone).
+    /// With a warm start (e.g. 200) the engine element updates at accepted
+    /// steps only, so this counts accepted steps and the force is a function
+    /// of the pose and the last accepted step; warm and cold searches
+    /// disagree on conformal stretches (on the R = 100 m wheelset's flange
+    /// root enough to change the run: docs/assumptions.md, "Elastic
+    /// contact: warm start from the accepted step").
     pub rescan_interval: u32,
     /// Rescan when y or z has moved by more than this since the last scan, m (default 0.5 mm).
     pub rescan_distance: f64,
