@@ -81,7 +81,9 @@
 //! pose change (S1002's flange root and UIC60's gauge corner are both 13 mm
 //! arcs). The last full scan records that stretch of the wheel profile, and
 //! every warm search rescans it (plus two grid points each side) for new
-//! touching minima.
+//! touching minima. [`SearchSettings::conformal_min_rail_curvature`]
+//! restricts the stretches to a curved part of the rail (the gauge corner),
+//! where the flange root's zones are born and fold.
 //!
 //! A new zone cannot be missed (given a scan that resolves its gap
 //! valley, see steep stretches above): away from conformal stretches a zone only
@@ -206,6 +208,15 @@ pub struct SearchSettings {
     /// with S1002/UIC60 the near-conformal tread makes the local rescans cost
     /// 3x the warm search; 1 1/m turns them on.
     pub conformal_curvature: f64,
+    /// Smallest rail profile curvature magnitude of a conformal stretch,
+    /// 1/m (default 0: any). With 30 1/m only the UIC60 gauge corner (R13,
+    /// 77 1/m) qualifies, not the head's R300 and R80 arcs (3.3 and 12.5
+    /// 1/m): the local rescans then cover the S1002 flange root on the gauge
+    /// corner, where new zones are born between scans (the R = 100 m
+    /// wheelset), and skip the near-conformal tread, where they cost most
+    /// (docs/assumptions.md, "Elastic contact: warm start from the accepted
+    /// step").
+    pub conformal_min_rail_curvature: f64,
     /// Newton convergence tolerance on the step of the surface parameters, m (theta scaled by r0).
     pub newton_tolerance: f64,
     /// Newton iteration limit per zone.
@@ -222,6 +233,7 @@ impl Default for SearchSettings {
             rescan_distance: 0.5e-3,
             rescan_angle: 1e-3,
             conformal_curvature: 0.0,
+            conformal_min_rail_curvature: 0.0,
             newton_tolerance: 1e-11,
             max_newton_iterations: 30,
         }
@@ -659,6 +671,20 @@ impl ContactSearch {
                     b - a
                 ),
             });
+        }
+        for (name, v) in [
+            ("conformal_curvature", s.conformal_curvature),
+            (
+                "conformal_min_rail_curvature",
+                s.conformal_min_rail_curvature,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ElasticError::InvalidInput {
+                    field: name.into(),
+                    message: format!("expected a non-negative finite curvature in 1/m, found {v}"),
+                });
+            }
         }
         if s.max_newton_iterations == 0 {
             return Err(bad("max_newton_iterations", 0.0));
@@ -1250,7 +1276,8 @@ impl ContactSearch {
                     conformal |= self.settings.conformal_curvature > 0.0
                         && p.z - zr < 1e-3
                         && (w.curvature() - r.curvature()).abs()
-                            < self.settings.conformal_curvature;
+                            < self.settings.conformal_curvature
+                        && r.curvature().abs() >= self.settings.conformal_min_rail_curvature;
                     cur = Seed {
                         wheel_y: y_w,
                         sin_t: s_t,

@@ -18,9 +18,17 @@ use wheel_rail::placement::{PlacementParams, Side};
 use wheel_rail::planar::WheelRailPair;
 
 fn contact(rescan_interval: u32) -> ElasticWheelsetContact {
+    contact_with(rescan_interval, 0.0, 0.0)
+}
+
+/// With local rescans of the conformal stretches: relative curvature below
+/// `conformal` (1/m), rail curvature at least `min_rail` (1/m).
+fn contact_with(rescan_interval: u32, conformal: f64, min_rail: f64) -> ElasticWheelsetContact {
     let mut s = ElasticContactSettings::preset("elastic-1").unwrap();
     s.normal = NormalLaw::ELASTIC_1;
     s.search.rescan_interval = rescan_interval;
+    s.search.conformal_curvature = conformal;
+    s.search.conformal_min_rail_curvature = min_rail;
     ElasticWheelsetContact::new("contact", BodyHandle(0), common::geometry(), s).unwrap()
 }
 
@@ -134,10 +142,39 @@ fn difference(a: &WheelsetContactForces, b: &WheelsetContactForces) -> (f64, boo
 /// values measured on 2026-12-22 (a regression pin, not a pass mark).
 #[test]
 fn accepted_warm_start_agrees_with_cold_search_across_the_flange_jump() {
+    let m = accepted_march(contact(200));
+    assert!(
+        m.inside_differ <= INSIDE_PIN.0 && m.inside_worst <= INSIDE_PIN.1,
+        "in the conformal stretches {} evaluations differ (pin {}), worst {} N (pin {} N)",
+        m.inside_differ,
+        INSIDE_PIN.0,
+        m.inside_worst,
+        INSIDE_PIN.1
+    );
+    // With the local rescans of the gauge-corner stretch (the vehicles'
+    // warm-start settings): no worse anywhere.
+    let g = accepted_march(contact_with(200, 1.0, 30.0));
+    assert!(
+        g.inside_differ <= GAUGE_CORNER_PIN.0 && g.inside_worst <= GAUGE_CORNER_PIN.1,
+        "gauge-corner rescans: {} evaluations differ in the conformal stretches (pin {}), worst {} N (pin {} N)",
+        g.inside_differ,
+        GAUGE_CORNER_PIN.0,
+        g.inside_worst,
+        GAUGE_CORNER_PIN.1
+    );
+}
+
+/// What [`accepted_march`] measured.
+#[derive(Debug)]
+struct AcceptedMarch {
+    inside_differ: usize,
+    inside_worst: f64,
+}
+
+fn accepted_march(mut warm: ElasticWheelsetContact) -> AcceptedMarch {
     let rails = RailIrregularitySample::default();
     let motion = WheelsetMotion::rolling(10.0, 0.46);
     let poses = march_poses();
-    let mut warm = contact(200);
     let mut cold = contact(0);
     let conformal = |y: f64| {
         [(0.15e-3, 0.55e-3), (6.1e-3, 6.4e-3)]
@@ -184,12 +221,10 @@ fn accepted_warm_start_agrees_with_cold_search_across_the_flange_jump() {
         outside_worst < 1.0,
         "{outside_worst} N apart outside the conformal stretches at {outside_at:?}"
     );
-    assert!(
-        inside_differ <= INSIDE_PIN.0 && inside_worst <= INSIDE_PIN.1,
-        "in the conformal stretches {inside_differ} evaluations differ (pin {}), worst {inside_worst} N (pin {} N)",
-        INSIDE_PIN.0,
-        INSIDE_PIN.1
-    );
+    AcceptedMarch {
+        inside_differ,
+        inside_worst,
+    }
 }
 
 /// Regression pin of the conformal-stretch mismatches of
@@ -204,3 +239,10 @@ fn accepted_warm_start_agrees_with_cold_search_across_the_flange_jump() {
 /// shared saddles keep those zones' force small (the zone's effective
 /// depth goes to zero as it folds), hence hundreds of N, not kN.
 const INSIDE_PIN: (usize, f64) = (109, 910.0);
+
+/// As [`INSIDE_PIN`] with the local rescans of the gauge-corner conformal
+/// stretch (`conformal_curvature = 1`, `conformal_min_rail_curvature = 30`),
+/// measured on 2026-12-22: 63 of 7998 evaluations, worst 13.1 N (without
+/// them 109 and 909.6 N); 2.62 M surface evaluations against 1.91 M
+/// without and 13.2 M for the cold search.
+const GAUGE_CORNER_PIN: (usize, f64) = (63, 13.2);

@@ -98,6 +98,29 @@ impl ElasticSettings {
             merge_connected: false,
         }
     }
+
+    /// The search with the warm start from the last accepted step
+    /// (`rescan_interval > 0`, [`SearchSettings::rescan_interval`]) and
+    /// local rescans of the conformal stretches on the rail's gauge corner
+    /// at every evaluation ([`SearchSettings::conformal_curvature`] 1 1/m,
+    /// [`SearchSettings::conformal_min_rail_curvature`] 30 1/m): without
+    /// them the warm start misses zones born on the conformal flange root
+    /// between scans. `rescan_interval = 0` gives the default full scan at
+    /// every evaluation. docs/assumptions.md, "Elastic contact: warm start
+    /// from the accepted step".
+    pub fn with_rescan_interval(mut self, rescan_interval: u32) -> Self {
+        let d = SearchSettings::default();
+        self.search.rescan_interval = rescan_interval;
+        (
+            self.search.conformal_curvature,
+            self.search.conformal_min_rail_curvature,
+        ) = if rescan_interval > 0 {
+            (1.0, 30.0)
+        } else {
+            (d.conformal_curvature, d.conformal_min_rail_curvature)
+        };
+        self
+    }
 }
 
 /// The contact model of a wheelset, chosen once per vehicle or per wheelset.

@@ -174,3 +174,60 @@ fn warm_started_r100_run_does_not_depend_on_the_output_interval() {
         );
     }
 }
+
+/// Peak right-wheel vertical force (N) from 2 s on and the largest
+/// wheelset rise (m) of an R = 100 m elastic-1 run to 4.5 s.
+fn r100_peaks(o: Override) -> (f64, f64) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/wheelset_r100.toml");
+    let all = [
+        Override::new("contact.method", "\"elastic-1\""),
+        Override::new("scenario.end_time_s", "4.5"),
+        Override::new("output.interval_s", "0.001"),
+        o,
+    ];
+    let s = read_scenario_with(&file, &all).expect("scenario");
+    let r = vehicle::scenario::vehicle(&s)
+        .and_then(|b| b.build())
+        .expect("model")
+        .run();
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    let ts = &r.series;
+    let q = ts.output("wheelset.contact.right.q").expect("right q");
+    let z0 = r.bodies[0].nominal_z;
+    let jz = ts
+        .coordinate_names
+        .iter()
+        .position(|(c, _)| c == "wheelset.z")
+        .expect("z");
+    let nq = ts.coordinate_names.len();
+    let (mut q_max, mut z_max) = (0.0f64, f64::NEG_INFINITY);
+    for i in (0..ts.len()).filter(|&i| ts.t[i] >= 2.0) {
+        q_max = q_max.max(q[i]);
+        z_max = z_max.max(ts.q[i * nq + jz] - z0);
+    }
+    (q_max, z_max)
+}
+
+/// The warm start on the conformal flange root: the R = 100 m wheelset's
+/// right wheel runs on the S1002 R13 root against the UIC60 R13 gauge
+/// corner, where new zones are born between scans. Without the local
+/// rescans of that stretch the warm start missed them, and from 3.3 s the
+/// wheel hit the rail every 25 ms with up to 118.7 kN and the wheelset
+/// rose 3.26 mm (the full scan: 11.9 kN, 0.258 mm; measured 2026-12-22).
+/// With them (the vehicles' warm-start settings, 30 1/m rail curvature)
+/// 11.8 kN and 0.257 mm. Asserted: peak force and rise within 25 % of
+/// the full scan's, which the 10x impacts fail.
+#[test]
+fn warm_started_r100_run_has_no_root_impacts() {
+    let (qc, zc) = r100_peaks(cold());
+    let (qw, zw) = r100_peaks(warm());
+    eprintln!("peak right Q: cold {qc:.1} N, warm {qw:.1} N; rise: cold {zc:e} m, warm {zw:e} m");
+    assert!(
+        (qw - qc).abs() < 0.25 * qc,
+        "peak right Q {qw} N against {qc} N"
+    );
+    assert!(
+        (zw - zc).abs() < 0.25 * zc.abs(),
+        "rise {zw} m against {zc} m"
+    );
+}

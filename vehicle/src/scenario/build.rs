@@ -163,7 +163,7 @@ pub fn contact_model(c: &ContactSpec) -> Result<ContactModel, VehicleError> {
                         source,
                     },
                 )?);
-            e.search.rescan_interval = c.elastic_rescan_interval;
+            e = e.with_rescan_interval(c.elastic_rescan_interval);
             ContactModel::Elastic(e)
         }
     })
