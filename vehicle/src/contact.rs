@@ -89,14 +89,26 @@ pub struct ElasticSettings {
     pub merge_connected: bool,
 }
 
+/// The vehicles' default rescan interval of the elastic contact search
+/// ([`ElasticSettings::with_rescan_interval`]): 200 accepted steps, i.e.
+/// the warm start from the last accepted step with local rescans of the
+/// gauge-corner conformal stretch. The library's own default
+/// ([`SearchSettings::default`]) stays 0, a full scan at every evaluation:
+/// a prescribed-pose call has no accepted steps. docs/assumptions.md,
+/// "Elastic contact: warm start from the accepted step".
+pub const ELASTIC_RESCAN_INTERVAL: u32 = 200;
+
 impl ElasticSettings {
-    /// Elastic contact with the given law and the default search.
+    /// Elastic contact with the given law and the vehicles' default search:
+    /// [`SearchSettings::default`] with the warm start
+    /// ([`Self::with_rescan_interval`] of [`ELASTIC_RESCAN_INTERVAL`]).
     pub fn new(normal: NormalLaw) -> Self {
         Self {
             normal,
             search: SearchSettings::default(),
             merge_connected: false,
         }
+        .with_rescan_interval(ELASTIC_RESCAN_INTERVAL)
     }
 
     /// The search with the warm start from the last accepted step

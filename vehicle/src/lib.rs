@@ -76,7 +76,9 @@ pub mod scenario;
 pub mod summary;
 
 pub use builder::{Body, Drive, Method, SimulationSettings, VehicleBuilder, Wheelset};
-pub use contact::{ContactModel, CreepLaw, ElasticSettings, KecSettings, WheelRail};
+pub use contact::{
+    ContactModel, CreepLaw, ELASTIC_RESCAN_INTERVAL, ElasticSettings, KecSettings, WheelRail,
+};
 pub use error::VehicleError;
 pub use guard::{DerailmentGuard, DerailmentLimits, flank_angle, nadal_limit};
 pub use model::{BodyInfo, RunFailure, RunResult, VehicleModel, WheelsetInfo};

@@ -1,5 +1,6 @@
 //! The elastic contact's warm start from the last accepted step
-//! (`[contact] rescan_interval > 0`; contact-elastic `step_accepted`) on the
+//! (`[contact] rescan_interval > 0`, the default 200; contact-elastic
+//! `step_accepted`) on the
 //! bogie of scenarios/bogie_r1000.toml with elastic-1, started on the curve
 //! so that it runs into flange-root contact: (a) the run does not depend
 //! on the output interval (the output evaluations at interpolated times
@@ -34,6 +35,23 @@ fn warm() -> Override {
 /// The full coarse scan at every evaluation (history-free by construction).
 fn cold() -> Override {
     Override::new("contact.rescan_interval", "0")
+}
+
+/// The vehicles' default is the warm start with the gauge-corner rescans.
+#[test]
+fn the_vehicle_default_is_the_warm_start() {
+    assert_eq!(vehicle::ELASTIC_RESCAN_INTERVAL, 200);
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/bogie_r1000.toml");
+    let s = read_scenario_with(&file, &[]).expect("scenario");
+    assert_eq!(s.contact.elastic_rescan_interval, 200);
+    let vehicle::ContactModel::Elastic(e) = vehicle::ContactModel::elastic_1() else {
+        panic!("elastic-1 is elastic")
+    };
+    assert_eq!(e.search.rescan_interval, 200);
+    assert_eq!(e.search.conformal_curvature, 1.0);
+    assert_eq!(e.search.conformal_min_rail_curvature, 30.0);
+    let cold = e.with_rescan_interval(0);
+    assert_eq!(cold.search, contact_elastic::SearchSettings::default());
 }
 
 /// The rows of `b` at the output times of `a` (every time of `a` is one of

@@ -180,7 +180,8 @@ pub struct ContactSpec {
     /// Elastic: the contact search's rescan interval
     /// ([`contact_elastic::SearchSettings::rescan_interval`]): 0 = a full
     /// coarse scan at every evaluation; N > 0 = warm start from the last
-    /// accepted step, a full scan at least every N accepted steps.
+    /// accepted step, a full scan at least every N accepted steps (default
+    /// [`crate::contact::ELASTIC_RESCAN_INTERVAL`], 200).
     pub elastic_rescan_interval: u32,
 }
 
@@ -711,7 +712,7 @@ pub fn default_contact() -> ContactSpec {
         kec_split: contact_kec::TwoPointSplit::Paper,
         hertz_min_b_per_m: 1.0,
         min_speed_m_s: 0.1,
-        elastic_rescan_interval: contact_elastic::SearchSettings::default().rescan_interval,
+        elastic_rescan_interval: crate::contact::ELASTIC_RESCAN_INTERVAL,
     }
 }
 
@@ -791,7 +792,7 @@ fn read_contact(root: &Table<'_, '_>) -> ContactSpec {
         hertz_min_b_per_m: f("hertz_min_b_per_m", 1.0, Range::Positive),
         min_speed_m_s: f("min_speed_m_s", 0.1, Range::Positive),
         elastic_rescan_interval: {
-            let d = contact_elastic::SearchSettings::default().rescan_interval;
+            let d = crate::contact::ELASTIC_RESCAN_INTERVAL;
             t.as_ref().map_or(d as usize, |t| {
                 t.usize_or("rescan_interval", d as usize, 0, 1_000_000)
             }) as u32

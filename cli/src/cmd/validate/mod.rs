@@ -575,9 +575,10 @@ fn cost_explanation(
     } else {
         format!(
             "Where the elastic time goes: the maximum step bounds the step counts ({step_ratios}); the elastic run pays \
-             for its online contact search, which scans the whole wheel profile at every evaluation so that the contact \
-             force does not depend on the search history (docs/assumptions.md, Elastic contact), and for more RHS \
-             evaluations per step; KEC needs a few Eq. 9 evaluations per step."
+             for its online contact search (by default warm-started from the zones of the last accepted step, with a full scan \
+             of the wheel profile when the pose has moved 0.5 mm / 1 mrad and a rescan of the conformal gauge-corner \
+             stretch at every evaluation; docs/assumptions.md, Elastic contact: warm start from the accepted step), and \
+             for more RHS evaluations per step; KEC needs a few Eq. 9 evaluations per step."
         )
     }
 }
