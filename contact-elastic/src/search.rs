@@ -195,8 +195,9 @@ pub struct SearchSettings {
     /// steps only, so this counts accepted steps and the force is a function
     /// of the pose and the last accepted step; warm and cold searches
     /// disagree on conformal stretches (on the R = 100 m wheelset's flange
-    /// root enough to change the run: docs/assumptions.md, "Elastic
-    /// contact: warm start from the accepted step").
+    /// root enough to change the run unless the gauge-corner stretch is
+    /// rescanned, [`Self::conformal_min_rail_curvature`]: docs/assumptions.md,
+    /// "Elastic contact: warm start from the accepted step").
     pub rescan_interval: u32,
     /// Rescan when y or z has moved by more than this since the last scan, m (default 0.5 mm).
     pub rescan_distance: f64,
