@@ -57,9 +57,15 @@
 //! positive interval, between scans each wheel's zones are re-solved by
 //! Newton from their last solution (2-3 iterations for integrator-sized
 //! changes of the pose); warm and cold results can then differ on conformal
-//! stretches, which makes the force depend on the evaluation history (the
-//! R = 100 m wheelset run changed with the output interval). A coarse scan
-//! of both wheels is made when
+//! stretches. [`ContactSearch::search_in_place`] stores its result as the
+//! next search's start; [`ContactSearch::search_from_stored_in_place`] runs
+//! the same search on a copy of the stored state and keeps nothing. The
+//! engine force element stores at accepted steps only and searches
+//! read-only at every other evaluation, so its forces depend on the pose and
+//! the last accepted step, not on the evaluation history (before, the
+//! R = 100 m wheelset run changed with the output interval;
+//! docs/assumptions.md, "Elastic contact: warm start from the accepted
+//! step"). A coarse scan of both wheels is made when
 //!
 //! * there is no previous solution, or a tracked zone fails to converge, or
 //!   leaves the profiles, or two zones merge;
@@ -75,7 +81,9 @@
 //! pose change (S1002's flange root and UIC60's gauge corner are both 13 mm
 //! arcs). The last full scan records that stretch of the wheel profile, and
 //! every warm search rescans it (plus two grid points each side) for new
-//! touching minima.
+//! touching minima. [`SearchSettings::conformal_min_rail_curvature`]
+//! restricts the stretches to a curved part of the rail (the gauge corner),
+//! where the flange root's zones are born and fold.
 //!
 //! A new zone cannot be missed (given a scan that resolves its gap
 //! valley, see steep stretches above): away from conformal stretches a zone only
@@ -181,12 +189,15 @@ pub struct SearchSettings {
     /// either end's vertical gap below 3 mm is sampled at this step (module
     /// docs, "steep stretches").
     pub steep_scan_step: f64,
-    /// Rescan after this many searches (default 0: every search is a full
-    /// scan, so the contact force is a function of the pose alone). With a
-    /// warm start (e.g. 200) the force depends on the evaluation history
-    /// where warm and cold searches disagree (conformal stretches): the
-    /// R = 100 m wheelset run then changed with the output interval
-    /// (docs/assumptions.md, "Elastic contact").
+    /// Rescan after this many updating searches (default 0: every search is
+    /// a full scan, so the contact force is a function of the pose alone).
+    /// With a warm start (e.g. 200) the engine element updates at accepted
+    /// steps only, so this counts accepted steps and the force is a function
+    /// of the pose and the last accepted step; warm and cold searches
+    /// disagree on conformal stretches (on the R = 100 m wheelset's flange
+    /// root enough to change the run unless the gauge-corner stretch is
+    /// rescanned, [`Self::conformal_min_rail_curvature`]: docs/assumptions.md,
+    /// "Elastic contact: warm start from the accepted step").
     pub rescan_interval: u32,
     /// Rescan when y or z has moved by more than this since the last scan, m (default 0.5 mm).
     pub rescan_distance: f64,
@@ -198,6 +209,15 @@ pub struct SearchSettings {
     /// with S1002/UIC60 the near-conformal tread makes the local rescans cost
     /// 3x the warm search; 1 1/m turns them on.
     pub conformal_curvature: f64,
+    /// Smallest rail profile curvature magnitude of a conformal stretch,
+    /// 1/m (default 0: any). With 30 1/m only the UIC60 gauge corner (R13,
+    /// 77 1/m) qualifies, not the head's R300 and R80 arcs (3.3 and 12.5
+    /// 1/m): the local rescans then cover the S1002 flange root on the gauge
+    /// corner, where new zones are born between scans (the R = 100 m
+    /// wheelset), and skip the near-conformal tread, where they cost most
+    /// (docs/assumptions.md, "Elastic contact: warm start from the accepted
+    /// step").
+    pub conformal_min_rail_curvature: f64,
     /// Newton convergence tolerance on the step of the surface parameters, m (theta scaled by r0).
     pub newton_tolerance: f64,
     /// Newton iteration limit per zone.
@@ -214,6 +234,7 @@ impl Default for SearchSettings {
             rescan_distance: 0.5e-3,
             rescan_angle: 1e-3,
             conformal_curvature: 0.0,
+            conformal_min_rail_curvature: 0.0,
             newton_tolerance: 1e-11,
             max_newton_iterations: 30,
         }
@@ -587,16 +608,29 @@ impl Seed {
     }
 }
 
+/// The warm-start state of a [`ContactSearch`]: everything a search reads
+/// from earlier searches (module docs, "Warm start and rescan policy").
+/// Small and `Copy`, so a read-only search
+/// ([`ContactSearch::search_from_stored_in_place`]) runs on a copy.
+#[derive(Debug, Clone, Copy, Default)]
+struct WarmStart {
+    /// Per wheel, the zones' surface parameters of the last search.
+    seeds: [[Seed; MAX_ZONES]; 2],
+    n_seeds: [usize; 2],
+    /// Pose of the last coarse scan (`None`: the next search scans).
+    scan_pose: Option<WheelsetPose3d>,
+    /// Searches since that scan.
+    since_scan: u32,
+    /// Per wheel, the conformal stretch of the last scan (grid indices).
+    conformal: [Option<(usize, usize)>; 2],
+}
+
 /// The online contact search of one wheelset, with its warm-start state.
 #[derive(Debug, Clone)]
 pub struct ContactSearch {
     geometry: ElasticGeometry,
     settings: SearchSettings,
-    seeds: [[Seed; MAX_ZONES]; 2],
-    n_seeds: [usize; 2],
-    scan_pose: Option<WheelsetPose3d>,
-    since_scan: u32,
-    conformal: [Option<(usize, usize)>; 2],
+    warm: WarmStart,
     counters: SearchCounters,
 }
 
@@ -639,17 +673,27 @@ impl ContactSearch {
                 ),
             });
         }
+        for (name, v) in [
+            ("conformal_curvature", s.conformal_curvature),
+            (
+                "conformal_min_rail_curvature",
+                s.conformal_min_rail_curvature,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ElasticError::InvalidInput {
+                    field: name.into(),
+                    message: format!("expected a non-negative finite curvature in 1/m, found {v}"),
+                });
+            }
+        }
         if s.max_newton_iterations == 0 {
             return Err(bad("max_newton_iterations", 0.0));
         }
         Ok(Self {
             geometry,
             settings,
-            seeds: [[Seed::default(); MAX_ZONES]; 2],
-            n_seeds: [0; 2],
-            scan_pose: None,
-            since_scan: 0,
-            conformal: [None; 2],
+            warm: WarmStart::default(),
             counters: SearchCounters::default(),
         })
     }
@@ -676,16 +720,16 @@ impl ContactSearch {
 
     /// Forgets the warm-start state (the next search scans).
     pub fn reset_warm_start(&mut self) {
-        self.scan_pose = None;
-        self.n_seeds = [0; 2];
+        self.warm.scan_pose = None;
+        self.warm.n_seeds = [0; 2];
     }
 
     fn needs_scan(&self, pose: &WheelsetPose3d) -> bool {
-        let Some(p) = self.scan_pose else {
+        let Some(p) = self.warm.scan_pose else {
             return true;
         };
         let s = &self.settings;
-        self.since_scan >= s.rescan_interval
+        self.warm.since_scan >= s.rescan_interval
             || (pose.y - p.y).abs() > s.rescan_distance
             || (pose.z - p.z).abs() > s.rescan_distance
             || (pose.roll - p.roll).abs() > s.rescan_angle
@@ -725,15 +769,37 @@ impl ContactSearch {
             for side in Side::BOTH {
                 self.scan_side(side, pose, &frame, rails, out.side_mut(side), false)?;
             }
-            self.scan_pose = Some(*pose);
-            self.since_scan = 0;
+            self.warm.scan_pose = Some(*pose);
+            self.warm.since_scan = 0;
         } else {
-            self.since_scan += 1;
+            self.warm.since_scan += 1;
         }
         for side in Side::BOTH {
             self.persistence(side, &frame, rails, out.side_mut(side));
         }
         Ok(())
+    }
+
+    /// As [`Self::search_in_place`] (same rescan policy, same tracking from
+    /// the stored seeds, same saddles and effective depths), but read-only
+    /// in its warm-start state: the search runs on a copy of the stored
+    /// state (seeds, scan pose, searches since the scan, conformal
+    /// stretches), which is then dropped. Its result is a function of `pose`,
+    /// `rails` and the state stored by the last [`Self::search_in_place`]
+    /// alone, whatever read-only searches came in between. Only the counters
+    /// change. The engine force element stores the state at accepted steps
+    /// and searches read-only at every trial, Jacobian and output evaluation
+    /// ([`crate::ElasticWheelsetContact`], `step_accepted`).
+    pub fn search_from_stored_in_place(
+        &mut self,
+        pose: &WheelsetPose3d,
+        rails: &RailIrregularitySample,
+        out: &mut WheelsetZones,
+    ) -> Result<(), ElasticError> {
+        let stored = self.warm;
+        let res = self.search_in_place(pose, rails, out);
+        self.warm = stored;
+        res
     }
 
     /// Effective penetrations of one wheel's zones (module docs,
@@ -932,13 +998,13 @@ impl ContactSearch {
         out: &mut SideZones,
     ) -> bool {
         let k = side_index(side);
-        let n = self.n_seeds[k];
+        let n = self.warm.n_seeds[k];
         if n == 0 {
             return false;
         }
         out.clear();
         for i in 0..n {
-            let s = self.seeds[k][i];
+            let s = self.warm.seeds[k][i];
             match self.newton(side, frame, rails, s.wheel_y, s.theta(), s.rail_y) {
                 Some(z) => {
                     if z.penetration < -self.settings.candidate_gap || is_duplicate(out, &z) {
@@ -961,7 +1027,7 @@ impl ContactSearch {
         zones.zones[..zones.len].sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
         for (i, z) in zones.all().iter().enumerate() {
             let (sin_t, cos_t) = z.theta.sin_cos();
-            self.seeds[k][i] = Seed {
+            self.warm.seeds[k][i] = Seed {
                 wheel_y: z.wheel_y,
                 sin_t,
                 cos_t,
@@ -970,7 +1036,7 @@ impl ContactSearch {
                 ngap: -z.penetration,
             };
         }
-        self.n_seeds[k] = zones.len;
+        self.warm.n_seeds[k] = zones.len;
     }
 
     /// Coarse scan of one wheel. `local`: only the conformal stretch found
@@ -991,7 +1057,7 @@ impl ContactSearch {
         let n = ((wb - wa) / h).floor() as usize;
         let y0 = wa + 0.5 * ((wb - wa) - n as f64 * h);
         let (i_start, i_end) = if local {
-            match self.conformal[side_index(side)] {
+            match self.warm.conformal[side_index(side)] {
                 Some((a, b)) => (a.saturating_sub(2), (b + 2).min(n)),
                 None => return Ok(()),
             }
@@ -1112,7 +1178,7 @@ impl ContactSearch {
                     None => {
                         self.counters.newton_failures += 1;
                         if !is_extra {
-                            self.scan_pose = None;
+                            self.warm.scan_pose = None;
                         }
                     }
                 }
@@ -1122,7 +1188,7 @@ impl ContactSearch {
             }
             return Ok(());
         }
-        self.conformal[side_index(side)] = conformal;
+        self.warm.conformal[side_index(side)] = conformal;
         out.clear();
         for (k, c) in cand[..n_cand]
             .iter()
@@ -1211,7 +1277,8 @@ impl ContactSearch {
                     conformal |= self.settings.conformal_curvature > 0.0
                         && p.z - zr < 1e-3
                         && (w.curvature() - r.curvature()).abs()
-                            < self.settings.conformal_curvature;
+                            < self.settings.conformal_curvature
+                        && r.curvature().abs() >= self.settings.conformal_min_rail_curvature;
                     cur = Seed {
                         wheel_y: y_w,
                         sin_t: s_t,

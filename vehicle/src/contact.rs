@@ -89,14 +89,49 @@ pub struct ElasticSettings {
     pub merge_connected: bool,
 }
 
+/// The vehicles' default rescan interval of the elastic contact search
+/// ([`ElasticSettings::with_rescan_interval`]): 200 accepted steps, i.e.
+/// the warm start from the last accepted step with local rescans of the
+/// gauge-corner conformal stretch. The library's own default
+/// ([`SearchSettings::default`]) stays 0, a full scan at every evaluation:
+/// a prescribed-pose call has no accepted steps. docs/assumptions.md,
+/// "Elastic contact: warm start from the accepted step".
+pub const ELASTIC_RESCAN_INTERVAL: u32 = 200;
+
 impl ElasticSettings {
-    /// Elastic contact with the given law and the default search.
+    /// Elastic contact with the given law and the vehicles' default search:
+    /// [`SearchSettings::default`] with the warm start
+    /// ([`Self::with_rescan_interval`] of [`ELASTIC_RESCAN_INTERVAL`]).
     pub fn new(normal: NormalLaw) -> Self {
         Self {
             normal,
             search: SearchSettings::default(),
             merge_connected: false,
         }
+        .with_rescan_interval(ELASTIC_RESCAN_INTERVAL)
+    }
+
+    /// The search with the warm start from the last accepted step
+    /// (`rescan_interval > 0`, [`SearchSettings::rescan_interval`]) and
+    /// local rescans of the conformal stretches on the rail's gauge corner
+    /// at every evaluation ([`SearchSettings::conformal_curvature`] 1 1/m,
+    /// [`SearchSettings::conformal_min_rail_curvature`] 30 1/m): without
+    /// them the warm start misses zones born on the conformal flange root
+    /// between scans. `rescan_interval = 0` gives the default full scan at
+    /// every evaluation. docs/assumptions.md, "Elastic contact: warm start
+    /// from the accepted step".
+    pub fn with_rescan_interval(mut self, rescan_interval: u32) -> Self {
+        let d = SearchSettings::default();
+        self.search.rescan_interval = rescan_interval;
+        (
+            self.search.conformal_curvature,
+            self.search.conformal_min_rail_curvature,
+        ) = if rescan_interval > 0 {
+            (1.0, 30.0)
+        } else {
+            (d.conformal_curvature, d.conformal_min_rail_curvature)
+        };
+        self
     }
 }
 
