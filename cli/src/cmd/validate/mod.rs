@@ -558,7 +558,12 @@ fn cost_explanation(
              ({h:e} s), which bounds the step count of both ({step_ratios}). Linearised at the mean wheel load of the \
              elastic-1 run ({} kN), its contact stiffness is 1.5 k_h^(2/3) Q^(1/3) = {:.3e} N/m per wheel, a vertical \
              wheelset mode of {} Hz on two wheels ({} kg), so h omega = {} at the maximum step: not stiff there; the \
-             elastic run pays for its contact search and the extra RHS evaluations of its finite-difference Jacobians.",
+             elastic run pays for its contact search (by default warm-started from the zones of the last accepted \
+             step, with full scans when the pose has moved and gauge-corner rescans; docs/assumptions.md, Elastic \
+             contact: warm start from the accepted step; a full scan at every evaluation, `contact.rescan_interval = 0`, \
+             costs about 3x more) and the extra RHS evaluations of its finite-difference Jacobians. The paper's 12.6 \
+             is MATLAB's ratio for its own implementations; ours is lower because our elastic contact is cheaper \
+             relative to our KEC, not because the KEC is slower.",
             f(load * 1e-3, 2),
             k,
             f(omega / (2.0 * std::f64::consts::PI), 1),
