@@ -392,20 +392,33 @@ impl ElasticWheelsetContact {
             });
         }
         self.evaluations += 1;
-        let mut res = WheelsetContactForces::default();
+        // Written in place: the forces are a few kB (8 patch slots), and a
+        // fresh value moved into `self.last` was 13 % of an elastic-1 run's
+        // instructions in memcpy (issue 14).
+        let res = &mut self.last;
+        res.zones = WheelsetZones::default();
         if update {
             self.search.search_in_place(pose, rails, &mut res.zones)?;
         } else {
             self.search
                 .search_from_stored_in_place(pose, rails, &mut res.zones)?;
         }
+        let law = PatchLaw {
+            settings: &self.settings,
+            hertz: &self.hertz,
+            e_star: self.e_star,
+            creep_material: self.creep_material,
+        };
         let c = Vector3::new(0.0, pose.y, pose.z);
         let speed = motion.velocity.x.abs().max(self.settings.creep.min_speed);
+        res.force = Vector3::zeros();
+        res.torque = Vector3::zeros();
+        res.n_patches = 0;
         let mut k = 0;
         for side in Side::BOTH {
-            let zones = *res.zones.side(side);
+            let zones = res.zones.side(side);
             for z in zones.carrying() {
-                if self.settings.creep.merge_connected
+                if law.settings.creep.merge_connected
                     && zones.carrying().any(|o| {
                         o.penetration > z.penetration
                             && self
@@ -415,7 +428,7 @@ impl ElasticWheelsetContact {
                 {
                     continue;
                 }
-                let p = self.patch(side, z, &c, motion, speed)?;
+                let p = law.patch(side, z, &c, motion, speed)?;
                 res.force += p.force;
                 res.torque += (p.geometry.point - c).cross(&p.force) + p.moment;
                 res.patches[k] = Some(p);
@@ -424,10 +437,20 @@ impl ElasticWheelsetContact {
         }
         res.n_patches = k;
         self.patch_count += k as u64;
-        self.last = res;
         Ok(&self.last)
     }
 
+}
+
+/// What a patch's forces need of the element: the normal and creep laws.
+struct PatchLaw<'a> {
+    settings: &'a ElasticContactSettings,
+    hertz: &'a HertzTable,
+    e_star: f64,
+    creep_material: (f64, f64),
+}
+
+impl PatchLaw<'_> {
     fn patch(
         &self,
         side: Side,
