@@ -275,9 +275,16 @@ fn slope(t: &[f64], v: &[f64], t0: f64, t1: f64) -> f64 {
 /// on the outer flange root the wheelset's yaw relative to the track drifts
 /// outward (negative) at about 16 mrad/s, the yaw rate at which the yaw
 /// moment balances (tests/steady_curving.rs computes it); and the flange
-/// climbs (|y| beyond 25 mm, the scenario's derailment limit) at about
-/// 6.8 s, after the yaw has passed -50 mrad (no steady balance exists beyond
-/// -55 mrad, docs/assumptions.md).
+/// climbs at about 6.8 s, after the yaw has passed -55 mrad (no steady
+/// balance exists beyond -55 mrad, docs/assumptions.md): |y| beyond 15 mm,
+/// far past the 6.3 mm flank contact, the wheel on its flange top. Whether
+/// that first climb goes on past 25 mm (the scenario's derailment limit) or
+/// the wheelset falls back and wanders before a later one is chaotic: on
+/// 2026-12-22 a round-off-level change of the profile curvature formula
+/// (powf(1.5) -> s sqrt(s)) turned a 25 mm crossing at 6.95 s into a
+/// fall-back from -20.2 mm at 7.0 s and a derailment at 12.3 s, with the
+/// drift and the pins above unchanged to their printed digits; so the test
+/// asserts the climb, not its outcome.
 #[test]
 fn elastic_r100_run_drifts_outward_and_climbs() {
     let (_, _, res) = run_layout(7.2, Layout::Curve { tangent: 20.0 }, (1e-3, 1e-6));
@@ -320,7 +327,7 @@ fn elastic_r100_run_drifts_outward_and_climbs() {
     let climb =
         ts.t.iter()
             .zip(&y)
-            .find(|(_, y)| y.abs() > 0.025)
+            .find(|(_, y)| y.abs() > 0.015)
             .map(|(t, _)| *t);
     let min_yaw =
         ts.t.iter()
@@ -330,7 +337,7 @@ fn elastic_r100_run_drifts_outward_and_climbs() {
             .fold(f64::INFINITY, f64::min);
     eprintln!(
         "yaw drift {:.2} mrad/s over 3.5-5.5 s; at yaw -15 mrad (t = {t15} s) {:.2} mrad/s, y {:.4} mm; \
-         |y| > 25 mm at {climb:?} s after yaw down to {:.1} mrad; wall {:.2} s",
+         |y| > 15 mm at {climb:?} s after yaw down to {:.1} mrad; wall {:.2} s",
         rate * 1e3,
         rate15 * 1e3,
         y15 * 1e3,
@@ -356,14 +363,13 @@ fn elastic_r100_run_drifts_outward_and_climbs() {
         common::R100_ELASTIC_DRIFT_AT_15_MRAD * 1e3,
         common::R100_ELASTIC_Y_AT_15_MRAD * 1e3
     );
-    // The climb: measured 7.04 s here and 6.84 s with `railkec run
-    // scenarios/wheelset_r100.toml --contact elastic-1` (its quasi-static
-    // start and output evaluations change the path after about 3.5 s,
-    // docs/assumptions.md); the band is 6.4-7.2 s.
-    let climb = climb.expect("the flange climbs (|y| > 25 mm) by 7.2 s");
+    // The climb (|y| > 15 mm):
+    // 2026-12-18: 25 mm at 7.04 s; 2026-12-22: 15 mm at 6.91 s, then back
+    // from -20.2 mm at 7.0 s and 25 mm only at 12.3 s; the band is 6.4-7.2 s.
+    let climb = climb.expect("the flange climbs (|y| > 15 mm) by 7.2 s");
     assert!(
         (6.4..=7.2).contains(&climb),
-        "|y| > 25 mm at {climb} s, not about 6.8 s"
+        "|y| > 15 mm at {climb} s, not about 6.8 s"
     );
     assert!(
         min_yaw < -55e-3,

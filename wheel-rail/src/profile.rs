@@ -51,7 +51,11 @@ impl ProfilePoint {
     /// `d2z / (1 + dz^2)^(3/2)`, positive where the curve bends upward
     /// (concave seen from above).
     pub fn curvature(&self) -> f64 {
-        self.d2z / (1.0 + self.dz * self.dz).powf(1.5)
+        // (1 + dz^2)^(3/2) as s sqrt(s): a tenth of `powf`'s cost (the
+        // elastic search evaluates it twice per scan sample on conformal
+        // stretches).
+        let s = 1.0 + self.dz * self.dz;
+        self.d2z / (s * s.sqrt())
     }
 
     /// Inclination of the tangent, `atan(dz/dy)`, rad.
