@@ -439,7 +439,6 @@ impl ElasticWheelsetContact {
         self.patch_count += k as u64;
         Ok(&self.last)
     }
-
 }
 
 /// What a patch's forces need of the element: the normal and creep laws.
