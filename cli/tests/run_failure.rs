@@ -39,9 +39,10 @@ fn derailment_keeps_partial_outputs() {
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no stop time in: {stderr}"));
     // The message's time is that of the step being attempted, at most one
-    // maximum step (0.5 ms) after the last accepted time the summary gives.
+    // maximum step (0.5 ms) after the last accepted time the summary gives
+    // (which summary.json rounds to 1e-6 s: +-5e-7).
     assert!(
-        named >= t - 1e-12 && named - t <= 5e-4 + 1e-12,
+        named >= t - 5e-7 && named - t <= 5e-4 + 5e-7,
         "message t = {named} s, summary {t} s"
     );
     assert!(t < 8.0, "stopped at {t} s, after the end time");

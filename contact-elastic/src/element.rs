@@ -435,6 +435,10 @@ impl ElasticWheelsetContact {
                 k += 1;
             }
         }
+        // Unused slots empty, so the value equals a freshly built one.
+        for slot in res.patches.iter_mut().skip(k) {
+            *slot = None;
+        }
         res.n_patches = k;
         self.patch_count += k as u64;
         Ok(&self.last)
