@@ -249,7 +249,7 @@ const SPLIT_KINEMATICS_ABOVE: usize = 4;
 
 /// Draws the standard plots of a run into `dir`: `kinematics.png`
 /// (lateral displacement, vertical displacement, yaw, roll of every body;
-/// paper Figs. 15, 16, 20, 21; with more than [`SPLIT_KINEMATICS_ABOVE`]
+/// paper Figs. 15, 16, 20, 21; with more than `SPLIT_KINEMATICS_ABOVE`
 /// bodies in two columns, wheelsets and other bodies), `wheel_forces.png`
 /// (every wheelset's track-shifting force, every wheel's total wheel-rail
 /// forces Y and Q, from the contact elements' `ELEMENT.left.y`, `.q`,

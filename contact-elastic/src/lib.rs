@@ -62,10 +62,10 @@
 //! # References
 //!
 //! * J. Pombo, J. Ambrósio, M. Silva, A new wheel-rail contact model for
-//!   railway dynamics, Vehicle System Dynamics 45 (2007) 165-189 (paper ref. [5]).
+//!   railway dynamics, Vehicle System Dynamics 45 (2007) 165-189 (paper ref. \[5\]).
 //! * A. A. Shabana, K. E. Zaazaa, H. Sugiyama, Railroad Vehicle Dynamics: A
 //!   Computational Approach, CRC Press, 2008 (elastic contact with
-//!   Eq. 14's force, paper ref. [3]).
+//!   Eq. 14's force, paper ref. \[3\]).
 //! * H. M. Lankarani, P. E. Nikravesh, A contact force model with hysteresis
 //!   damping for impact analysis of multibody systems, J. Mech. Des. 112 (1990)
 //!   369-376 (the `c delta_dot delta^n` damping form).

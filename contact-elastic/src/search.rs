@@ -1,6 +1,6 @@
 //! Online contact detection: every separate contact zone of each wheel and
 //! its point of maximum interpenetration (paper Sect. 7.3's "fully 3D elastic
-//! contact", after Pombo et al., paper ref. [5]).
+//! contact", after Pombo et al., paper ref. \[5\]).
 //!
 //! # Problem
 //!

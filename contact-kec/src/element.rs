@@ -860,7 +860,7 @@ impl ForceElement for KecCreepForce {
     /// feed the creep law) classed by each point's contact angle as the
     /// elastic contact classes its patches, tread below 15 deg and flange
     /// (root and flank) from 15 deg
-    /// ([`WheelNormalForces::tread_flange_by_angle`]: both Eq. 12 points of
+    /// ([`crate::forces::WheelNormalForces::tread_flange_by_angle`]: both Eq. 12 points of
     /// the 0.23 mm S1002/UIC60 tread jump are tread; a single point on the
     /// root is flange); `eq12_tread_fn`, `eq12_flange_fn` the paper's F^t,
     /// F^f themselves (Eq. 12 in a two-point zone, F^n as F^t in single-point

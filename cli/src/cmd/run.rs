@@ -34,7 +34,7 @@ pub struct RunArgs {
 /// critical-speed`.
 #[derive(Debug, Args)]
 pub struct ScenarioOverrides {
-    /// Contact model, overriding the file's [contact] method:
+    /// Contact model, overriding the file's `[contact]` method:
     /// kec | elastic-1 | elastic-2 (paper Table 3 presets) | elastic (the file's k_h, c_h).
     #[arg(long)]
     pub contact: Option<String>,
@@ -42,7 +42,7 @@ pub struct ScenarioOverrides {
     #[arg(long)]
     pub end_time: Option<f64>,
     /// Any other field, as PATH=VALUE (TOML value), e.g. --set motion.speed_m_s=15
-    /// --set 'body[wheelset].y_mm=2' --set contact.friction=0.2; repeatable.
+    /// --set `'body[wheelset].y_mm=2'` --set contact.friction=0.2; repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
 }

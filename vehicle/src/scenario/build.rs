@@ -197,7 +197,7 @@ pub fn creep_law(c: &ContactSpec) -> Result<CreepLaw, VehicleError> {
 }
 
 /// The vehicle builder of a scenario, with the wheel-rail set-up `wr`
-/// (from [`wheel_rail`], or shared between scenarios with the same pair).
+/// (from [`wheel_rail()`], or shared between scenarios with the same pair).
 pub fn vehicle_with(s: &Scenario, wr: Arc<WheelRail>) -> Result<VehicleBuilder, VehicleError> {
     let mut b = VehicleBuilder::new(s.name.clone(), track(s)?, wr, s.motion.speed_m_s)
         .contact(contact_model(&s.contact)?)

@@ -11,7 +11,7 @@
 //!    [`crate::hertz`]).
 //! 3. [`PolachCreep::forces`]: saturated creep forces Fx, Fy and an
 //!    approximate spin moment Mz on the wheel (paper Sect. 4.2: the KEC method
-//!    evaluates them at the real contact points; paper ref. [26] is Polach).
+//!    evaluates them at the real contact points; paper ref. \[26\] is Polach).
 //!
 //! ```
 //! use wheel_rail::creep::{Creepages, PolachCreep, PolachInput, PolachParameters};
