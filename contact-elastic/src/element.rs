@@ -516,36 +516,10 @@ impl PatchLaw<'_> {
 }
 
 /// Where on the wheel a patch is, by its contact angle (from the track
-/// vertical, positive toward the flange: [`ContactGeometry::angle`]). A
-/// label for outputs only; it does not enter the forces.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PatchClass {
-    /// Contact angle below [`PatchClass::ROOT_ANGLE`] (15 deg): the tread,
-    /// including a second tread zone of a centred wheelset.
-    Tread,
-    /// From 15 deg to below [`PatchClass::FLANK_ANGLE`] (60 deg): the flange root.
-    Root,
-    /// 60 deg and above: the flange flank (S1002: 70 deg).
-    Flank,
-}
-
-impl PatchClass {
-    /// Smallest contact angle of a flange-root patch, rad (15 deg).
-    pub const ROOT_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
-    /// Smallest contact angle of a flank patch, rad (60 deg).
-    pub const FLANK_ANGLE: f64 = 60.0 * std::f64::consts::PI / 180.0;
-
-    /// The class of a patch with contact angle `angle` (rad).
-    pub fn of(angle: f64) -> Self {
-        if angle < Self::ROOT_ANGLE {
-            Self::Tread
-        } else if angle < Self::FLANK_ANGLE {
-            Self::Root
-        } else {
-            Self::Flank
-        }
-    }
-}
+/// vertical, positive toward the flange: [`ContactGeometry::angle`]); the
+/// classes every contact model's outputs share. A label for outputs only;
+/// it does not enter the forces.
+pub type PatchClass = wheel_rail::zone::ContactClass;
 
 /// The wheelset pose (local track frame at its `s`) and the rail
 /// irregularity offsets there, for the state in `ctx`.

@@ -51,23 +51,13 @@ use contact_elastic::{
 };
 use engine::{BodyHandle, RigidBody, SystemBuilder};
 use nalgebra::Vector3;
-use wheel_rail::builtin;
 use wheel_rail::irregularity::RailIrregularitySample;
-use wheel_rail::placement::{PlacementParams, Side};
+use wheel_rail::placement::Side;
 use wheel_rail::planar::WheelRailPair;
 use wheel_rail::track::Track;
 
 /// Bound on the distance of a contact point from the wheelset centre, m.
 const ARM: f64 = 0.9;
-
-fn pair() -> WheelRailPair {
-    WheelRailPair::new(
-        builtin::s1002(),
-        builtin::uic60(),
-        PlacementParams::default(),
-    )
-    .unwrap()
-}
 
 /// Per-wheel totals of one evaluation: (persistence force, old per-zone
 /// sum, deepest raw penetration, carrying zones, touching zones, largest
@@ -330,7 +320,7 @@ fn report(label: &str, r: &SweepResult) {
 /// old per-zone sum of the same searches breaks it.
 #[test]
 fn normal_force_is_continuous_along_pose_sweeps() {
-    let pair = pair();
+    let pair = common::pair();
     let law = NormalLaw::ELASTIC_1;
     let mut c = common::contact(law, false);
     let mut all = Vec::new();
@@ -435,7 +425,7 @@ fn normal_force_is_continuous_along_pose_sweeps() {
 /// at 57.5 kN with 5 mrad yaw, 1 um steps over the tread and the root.
 #[test]
 fn normal_force_is_continuous_at_elastic_2() {
-    let pair = pair();
+    let pair = common::pair();
     let law = NormalLaw::ELASTIC_2;
     let mut c = common::contact(law, false);
     let r = sweep(
@@ -457,7 +447,7 @@ fn normal_force_is_continuous_at_elastic_2() {
 /// of the effective penetration and rate.
 #[test]
 fn effective_depth_derivatives_match_finite_differences() {
-    let pair = pair();
+    let pair = common::pair();
     let law = NormalLaw::ELASTIC_1;
     let mut c = common::contact(law, false);
     let rails = RailIrregularitySample::default();
@@ -589,7 +579,7 @@ fn effective_depth_derivatives_match_finite_differences() {
 /// = fn`). Off-centre into the flange the outputs label the root and flank.
 #[test]
 fn centred_wheelset_has_no_flange_force() {
-    let pair = pair();
+    let pair = common::pair();
     for law in [NormalLaw::ELASTIC_1, NormalLaw::ELASTIC_2] {
         for (y, load) in [(0.0, 40e3), (0.0, 57.5e3), (0.0, 75e3), (-7e-3, 57.5e3)] {
             let rigid = pair.solve(y).unwrap();

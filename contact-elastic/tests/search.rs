@@ -6,19 +6,8 @@ mod common;
 use contact_elastic::{
     ContactSearch, NormalLaw, SearchSettings, WheelsetMotion, WheelsetPose3d, WheelsetZones,
 };
-use wheel_rail::builtin;
 use wheel_rail::irregularity::RailIrregularitySample;
-use wheel_rail::placement::{PlacementParams, Side};
-use wheel_rail::planar::WheelRailPair;
-
-fn pair() -> WheelRailPair {
-    WheelRailPair::new(
-        builtin::s1002(),
-        builtin::uic60(),
-        PlacementParams::default(),
-    )
-    .unwrap()
-}
+use wheel_rail::placement::Side;
 
 /// The warm-start path of `search`'s module docs (tracking by Newton from
 /// the last solution between coarse scans, `rescan_interval = 200` as in
@@ -116,7 +105,7 @@ struct MarchResult {
 }
 
 fn march(settings: SearchSettings) -> MarchResult {
-    let pair = pair();
+    let pair = common::pair();
     let mut r = MarchResult::default();
     let mut warm = ContactSearch::new(common::geometry(), settings).unwrap();
     let mut cold = ContactSearch::new(common::geometry(), SearchSettings::default()).unwrap();
@@ -178,7 +167,7 @@ fn march(settings: SearchSettings) -> MarchResult {
 /// force's dF/dz, dF/droll against central differences of full searches.
 #[test]
 fn penetration_derivatives_match_finite_differences() {
-    let pair = pair();
+    let pair = common::pair();
     let mut c = common::contact(NormalLaw::ELASTIC_1, false);
     let rails = RailIrregularitySample::default();
     let rest = WheelsetMotion::default();
@@ -231,7 +220,7 @@ fn penetration_derivatives_match_finite_differences() {
 /// 1 mm down.
 #[test]
 fn irregularity_offsets_are_rigid_rail_shifts() {
-    let pair = pair();
+    let pair = common::pair();
     let mut s = ContactSearch::new(common::geometry(), SearchSettings::default()).unwrap();
     let rigid = pair.solve(0.004).unwrap();
     let pose = WheelsetPose3d {
@@ -273,7 +262,7 @@ fn irregularity_offsets_are_rigid_rail_shifts() {
 /// touching there).
 #[test]
 fn zones_connected_tells_one_overlap_from_two() {
-    let pair = pair();
+    let pair = common::pair();
     let mut s = ContactSearch::new(common::geometry(), SearchSettings::default()).unwrap();
     let rails = RailIrregularitySample::default();
     let mut z = WheelsetZones::default();

@@ -12,10 +12,8 @@ use contact_elastic::{
     WheelsetMotion, WheelsetPose3d,
 };
 use engine::BodyHandle;
-use wheel_rail::builtin;
 use wheel_rail::irregularity::RailIrregularitySample;
-use wheel_rail::placement::{PlacementParams, Side};
-use wheel_rail::planar::WheelRailPair;
+use wheel_rail::placement::Side;
 
 fn contact(rescan_interval: u32) -> ElasticWheelsetContact {
     contact_with(rescan_interval, 0.0, 0.0)
@@ -32,20 +30,11 @@ fn contact_with(rescan_interval: u32, conformal: f64, min_rail: f64) -> ElasticW
     ElasticWheelsetContact::new("contact", BodyHandle(0), common::geometry(), s).unwrap()
 }
 
-fn pair() -> WheelRailPair {
-    WheelRailPair::new(
-        builtin::s1002(),
-        builtin::uic60(),
-        PlacementParams::default(),
-    )
-    .unwrap()
-}
-
 /// The march of tests/search.rs: across the whole flange range (-10..10
 /// mm) with the yaw oscillating +-8 mrad, 30 um below the rigid contact
 /// height, in 5 um steps.
 fn march_poses() -> Vec<WheelsetPose3d> {
-    let pair = pair();
+    let pair = common::pair();
     let n = 4000;
     let mut hint = None;
     (0..=n)

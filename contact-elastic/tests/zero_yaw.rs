@@ -13,20 +13,11 @@ use wheel_rail::planar::WheelRailPair;
 
 const LOAD: f64 = 1e5; // axle load, N
 
-fn pair() -> WheelRailPair {
-    WheelRailPair::new(
-        builtin::s1002(),
-        builtin::uic60(),
-        PlacementParams::default(),
-    )
-    .unwrap()
-}
-
 /// Max over both wheels of |elastic - CLT| for the deepest patch at
 /// lateral offset `y`, with the penetration: `(d wheel_y, d rail_y, d angle,
 /// angle tolerance scale, delta)`.
 fn deviations(law: NormalLaw, y: f64) -> Vec<(f64, f64, f64, f64, f64)> {
-    let pair = pair();
+    let pair = common::pair();
     let pc = pair.solve(y).unwrap();
     let mut c = common::contact(law, false);
     let z0 = 0.46 + pc.pose.z - law.static_penetration(LOAD / 2.0);
@@ -123,7 +114,7 @@ fn contact_points_and_angles_agree_with_the_clt() {
 /// zone; docs/assumptions.md.)
 #[test]
 fn second_zone_appears_at_the_clt_jump() {
-    let pair = pair();
+    let pair = common::pair();
     let clt = ContactLookupTable::build(&pair, 0.0, 0.008, 1e-3).unwrap();
     let jump = clt
         .jumps()

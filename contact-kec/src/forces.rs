@@ -26,6 +26,7 @@
 //! keeps z and roll but not y (R = 100 m wheelset: 5.4 kN against 1.1 kN).
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+use wheel_rail::zone::ContactClass;
 
 use crate::constraint::{KecState, KecWheelset};
 use crate::profile::{RealContact, RealPoint};
@@ -147,10 +148,6 @@ impl WheelsetReaction {
     }
 }
 
-/// Smallest contact angle from the vertical of a flange (root or flank)
-/// contact, rad (15 deg; the class boundary `contact-elastic` uses too).
-pub const ROOT_CONTACT_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
-
 /// The normal forces on one wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelNormalForces {
@@ -211,7 +208,7 @@ impl WheelNormalForces {
 
     /// The applied forces (F^t, F^f of Eq. 12, or F^n in single-point
     /// contact) classed by their point's contact angle from the vertical:
-    /// `(tread, flange)` with tread below [`ROOT_CONTACT_ANGLE`] (15 deg) and
+    /// `(tread, flange)` with tread below 15 deg and
     /// flange from it (root and flank), N. Eq. 12 names its points by the
     /// side of the jump (tread side, flange side); a jump on the tread (the
     /// 0.23 mm one of S1002/UIC60) has both on the tread, and a single point
@@ -227,8 +224,7 @@ impl WheelNormalForces {
             &[(self.resultant, &self.resultant_point)]
         };
         for &(f, p) in points {
-            // The normal is (y, z) in the wheelset-intermediate frame.
-            if p.normal.x.abs().atan2(p.normal.y) < ROOT_CONTACT_ANGLE {
+            if ContactClass::of(p.contact_angle()) == ContactClass::Tread {
                 out.0 += f;
             } else {
                 out.1 += f;

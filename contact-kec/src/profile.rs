@@ -72,6 +72,12 @@ pub struct RealPoint {
 }
 
 impl RealPoint {
+    /// Contact angle from the vertical, rad, of either sign of leaning
+    /// (the normal is (y, z) in the wheelset-intermediate frame).
+    pub fn contact_angle(&self) -> f64 {
+        self.normal.x.abs().atan2(self.normal.y)
+    }
+
     /// Linear interpolation `a + t (b - a)`; the normal is interpolated by
     /// angle (exact for any angle between the two, as the regularised
     /// fictitious point of Sect. 5.1 between tread and flange needs).

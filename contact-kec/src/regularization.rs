@@ -30,6 +30,8 @@
 //! 0.23 mm, so a centred wheelset on an ideal track is in single-point
 //! contact on each wheel (documented in docs/assumptions.md, "KEC").
 
+use wheel_rail::zone::ContactClass;
+
 use crate::KecError;
 use crate::profile::{ContactJump, EquivalentProfile, RealContact, RealPoint};
 
@@ -45,7 +47,7 @@ pub struct TwoPointRegularization {
     /// Own `(Delta-bar, Delta-hat)` for jumps on the tread, m (default
     /// `None`: the same lengths as every jump, as in the paper). A jump is on
     /// the tread when both its points' contact angles are below
-    /// [`crate::forces::ROOT_CONTACT_ANGLE`] (15 deg): S1002/UIC60's 0.23 mm
+    /// 15 deg ([`wheel_rail::zone::ContactClass`]): S1002/UIC60's 0.23 mm
     /// jump. A short tread zone (about 0.02/0.01 mm) keeps the small-amplitude
     /// dynamics of the rigid geometry, where the Table 2 zone, clipped at the
     /// centre, makes a low-speed limit cycle of its own
@@ -55,12 +57,11 @@ pub struct TwoPointRegularization {
 }
 
 /// Whether both points of `jump` are on the tread (contact angle from the
-/// vertical below [`crate::forces::ROOT_CONTACT_ANGLE`]).
+/// vertical below 15 deg, [`ContactClass::Tread`]).
 pub fn is_tread_jump(jump: &ContactJump) -> bool {
-    // Normals are (y, z) in the wheelset-intermediate frame.
-    let angle = |p: &RealPoint| p.normal.x.abs().atan2(p.normal.y);
-    angle(&jump.tread) < crate::forces::ROOT_CONTACT_ANGLE
-        && angle(&jump.flange) < crate::forces::ROOT_CONTACT_ANGLE
+    [&jump.tread, &jump.flange]
+        .iter()
+        .all(|p| ContactClass::of(p.contact_angle()) == ContactClass::Tread)
 }
 
 impl Default for TwoPointRegularization {

@@ -11,13 +11,13 @@ use std::path::Path;
 
 use vehicle::scenario::{Override, read_scenario_with};
 
-fn run(o: &[Override]) -> vehicle::RunResult {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/bogie_r1000.toml");
-    let mut all = vec![
-        Override::new("contact.method", "\"elastic-1\""),
-        Override::new("motion.start_s_m", "28.0"),
-        Override::new("scenario.end_time_s", "1.0"),
-    ];
+/// Runs the shipped scenario `name` with elastic-1 and the overrides `o`
+/// (after the method), asserting that it completes.
+fn run_scenario(name: &str, o: &[Override]) -> vehicle::RunResult {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(name);
+    let mut all = vec![Override::new("contact.method", "\"elastic-1\"")];
     all.extend_from_slice(o);
     let s = read_scenario_with(&file, &all).expect("scenario");
     let r = vehicle::scenario::vehicle(&s)
@@ -26,6 +26,16 @@ fn run(o: &[Override]) -> vehicle::RunResult {
         .run();
     assert!(r.failure.is_none(), "{:?}", r.failure);
     r
+}
+
+/// The bogie, started on the curve, 1 s.
+fn run(o: &[Override]) -> vehicle::RunResult {
+    let mut all = vec![
+        Override::new("motion.start_s_m", "28.0"),
+        Override::new("scenario.end_time_s", "1.0"),
+    ];
+    all.extend_from_slice(o);
+    run_scenario("bogie_r1000.toml", &all)
 }
 
 fn warm() -> Override {
@@ -160,21 +170,13 @@ fn warm_started_run_agrees_with_the_full_scan() {
 /// 0.002 s: same steps, bit-identical states at the common output times.
 #[test]
 fn warm_started_r100_run_does_not_depend_on_the_output_interval() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/wheelset_r100.toml");
     let go = |interval: &str| {
         let o = [
-            Override::new("contact.method", "\"elastic-1\""),
             Override::new("scenario.end_time_s", "3.5"),
             Override::new("output.interval_s", interval),
             warm(),
         ];
-        let s = read_scenario_with(&file, &o).expect("scenario");
-        let r = vehicle::scenario::vehicle(&s)
-            .and_then(|b| b.build())
-            .expect("model")
-            .run();
-        assert!(r.failure.is_none(), "{:?}", r.failure);
-        r
+        run_scenario("wheelset_r100.toml", &o)
     };
     let (a, b) = (go("0.01"), go("0.002"));
     let (sa, sb) = (&a.summary.stats, &b.summary.stats);
@@ -196,19 +198,14 @@ fn warm_started_r100_run_does_not_depend_on_the_output_interval() {
 /// Peak right-wheel vertical force (N) from 2 s on and the largest
 /// wheelset rise (m) of an R = 100 m elastic-1 run to 4.5 s.
 fn r100_peaks(o: Override) -> (f64, f64) {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/wheelset_r100.toml");
-    let all = [
-        Override::new("contact.method", "\"elastic-1\""),
-        Override::new("scenario.end_time_s", "4.5"),
-        Override::new("output.interval_s", "0.001"),
-        o,
-    ];
-    let s = read_scenario_with(&file, &all).expect("scenario");
-    let r = vehicle::scenario::vehicle(&s)
-        .and_then(|b| b.build())
-        .expect("model")
-        .run();
-    assert!(r.failure.is_none(), "{:?}", r.failure);
+    let r = run_scenario(
+        "wheelset_r100.toml",
+        &[
+            Override::new("scenario.end_time_s", "4.5"),
+            Override::new("output.interval_s", "0.001"),
+            o,
+        ],
+    );
     let ts = &r.series;
     let q = ts.output("wheelset.contact.right.q").expect("right q");
     let z0 = r.bodies[0].nominal_z;

@@ -26,5 +26,6 @@ pub mod placement;
 pub mod planar;
 pub mod profile;
 pub mod track;
+pub mod zone;
 
 pub use error::WheelRailError;

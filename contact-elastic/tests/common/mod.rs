@@ -9,6 +9,7 @@ use engine::BodyHandle;
 use wheel_rail::builtin;
 use wheel_rail::irregularity::RailIrregularitySample;
 use wheel_rail::placement::PlacementParams;
+use wheel_rail::planar::WheelRailPair;
 
 /// The paper's single-wheelset case (Sect. 7.1, scenarios/wheelset_r100.toml):
 /// forward speed, m/s.
@@ -21,6 +22,17 @@ pub const R100_MASS: f64 = 1109.0;
 /// S1002 on UIC60 1:40, standard placement.
 pub fn geometry() -> ElasticGeometry {
     ElasticGeometry::new(
+        builtin::s1002(),
+        builtin::uic60(),
+        PlacementParams::default(),
+    )
+    .unwrap()
+}
+
+/// The same pair as a planar wheel-rail pair (its placement and CLT, for
+/// the KEC-side references and the rail-below searches of the tests).
+pub fn pair() -> WheelRailPair {
+    WheelRailPair::new(
         builtin::s1002(),
         builtin::uic60(),
         PlacementParams::default(),
