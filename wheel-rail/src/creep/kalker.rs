@@ -6,8 +6,9 @@
 //!
 //! Kalker (1990), Table E.3, at nu = 0, 0.25, 0.5 for g = a/b = 0.1..1 and
 //! g = b/a = 0.1..1 (a: semi-axis in the rolling direction, b: lateral).
-//! The numbers and their provenance are in `wheel-rail/data/kalker_table_e3.csv`
-//! (a test checks that the table below equals that file).
+//! The numbers and their provenance are in `wheel-rail/data/kalker_table_e3.csv`,
+//! which is read at compile time (tests check the parse against `str::parse`
+//! and against values printed in the table).
 //!
 //! # Interpolation scheme
 //!
@@ -55,70 +56,104 @@ const NODES: usize = 19;
 
 /// Table E.3 as `[C11, C22, C23, C33][nu index][node]`, nodes ordered by
 /// increasing a/b: 0.1, 0.2, .., 1.0, 1/0.9, 1/0.8, .., 1/0.1.
-/// nu index 0, 1, 2 is nu = 0, 0.25, 0.5. (3.14 here is a table entry, not pi.)
-#[allow(clippy::approx_constant)]
-const TABLE: [[[f64; NODES]; 3]; 4] = [
-    // C11
-    [
-        [
-            2.51, 2.59, 2.68, 2.78, 2.88, 2.98, 3.09, 3.19, 3.29, 3.40, 3.51, 3.65, 3.82, 4.06,
-            4.37, 4.84, 5.57, 6.96, 10.7,
-        ],
-        [
-            3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12, 4.22, 4.36, 4.54, 4.78,
-            5.10, 5.57, 6.34, 7.78, 11.7,
-        ],
-        [
-            4.85, 4.81, 4.80, 4.82, 4.83, 4.91, 4.97, 5.05, 5.12, 5.20, 5.30, 5.42, 5.58, 5.80,
-            6.11, 6.57, 7.34, 8.82, 12.9,
-        ],
-    ],
-    // C22
-    [
-        [
-            2.51, 2.59, 2.68, 2.78, 2.88, 2.98, 3.09, 3.19, 3.29, 3.40, 3.51, 3.65, 3.82, 4.06,
-            4.37, 4.84, 5.57, 6.96, 10.7,
-        ],
-        [
-            2.52, 2.63, 2.75, 2.88, 3.01, 3.14, 3.28, 3.41, 3.54, 3.67, 3.81, 3.99, 4.21, 4.50,
-            4.90, 5.48, 6.40, 8.14, 12.8,
-        ],
-        [
-            2.53, 2.66, 2.81, 2.98, 3.14, 3.31, 3.48, 3.65, 3.82, 3.98, 4.16, 4.39, 4.67, 5.04,
-            5.56, 6.31, 7.51, 9.79, 16.0,
-        ],
-    ],
-    // C23
-    [
-        [
-            0.334, 0.483, 0.607, 0.720, 0.827, 0.930, 1.03, 1.13, 1.23, 1.33, 1.44, 1.58, 1.76,
-            2.01, 2.35, 2.88, 3.79, 5.72, 12.2,
-        ],
-        [
-            0.473, 0.603, 0.715, 0.823, 0.929, 1.03, 1.14, 1.25, 1.36, 1.47, 1.59, 1.75, 1.95,
-            2.23, 2.62, 3.24, 4.32, 6.63, 14.6,
-        ],
-        [
-            0.731, 0.809, 0.889, 0.977, 1.07, 1.18, 1.29, 1.40, 1.51, 1.63, 1.77, 1.94, 2.18, 2.50,
-            2.96, 3.70, 5.01, 7.89, 18.0,
-        ],
-    ],
-    // C33
-    [
-        [
-            6.42, 3.46, 2.49, 2.02, 1.74, 1.56, 1.43, 1.34, 1.27, 1.21, 1.16, 1.10, 1.05, 1.01,
-            0.958, 0.912, 0.868, 0.828, 0.795,
-        ],
-        [
-            8.28, 4.27, 2.96, 2.32, 1.93, 1.68, 1.50, 1.37, 1.27, 1.19, 1.11, 1.04, 0.965, 0.892,
-            0.819, 0.747, 0.674, 0.601, 0.526,
-        ],
-        [
-            11.7, 5.66, 3.72, 2.77, 2.22, 1.86, 1.60, 1.42, 1.27, 1.16, 1.06, 0.954, 0.852, 0.751,
-            0.650, 0.549, 0.446, 0.341, 0.228,
-        ],
-    ],
-];
+/// nu index 0, 1, 2 is nu = 0, 0.25, 0.5. Read at compile time from the
+/// cited data file (a malformed file is a compile error); each entry is the
+/// `f64` nearest the printed decimal, as a literal would be.
+const TABLE: [[[f64; NODES]; 3]; 4] = parse_table(include_str!("../../data/kalker_table_e3.csv"));
+
+/// Parses `wheel-rail/data/kalker_table_e3.csv` (module docs): `#` comment
+/// lines, the header line (`case,...`), then one row per axis ratio, `case`
+/// (`a/b` or `b/a`), `g` and the 12 coefficients C11, C22, C23, C33 at nu =
+/// 0, 0.25, 0.5. Every node must appear exactly once.
+const fn parse_table(csv: &str) -> [[[f64; NODES]; 3]; 4] {
+    let b = csv.as_bytes();
+    let mut table = [[[0.0; NODES]; 3]; 4];
+    let mut seen = [false; NODES];
+    let mut i = 0;
+    while i < b.len() {
+        let end = line_end(b, i);
+        if end > i && b[i] != b'#' && b[i] != b'c' {
+            // `a/b` or `b/a`, then g in tenths.
+            assert!(end - i > 4 && b[i + 1] == b'/' && b[i + 3] == b',');
+            let small_a = b[i] == b'a' && b[i + 2] == b'b';
+            assert!(small_a || (b[i] == b'b' && b[i + 2] == b'a'));
+            let (m, k, mut j) = decimal(b, i + 4, end);
+            assert!(k <= 1);
+            let tenths = if k == 0 { m * 10 } else { m } as usize;
+            assert!(tenths >= 1 && tenths <= 10);
+            let node = if small_a {
+                tenths - 1
+            } else {
+                assert!(tenths < 10, "a/b = 1 is an a/b row");
+                NODES - tenths
+            };
+            assert!(!seen[node], "a node appears twice");
+            seen[node] = true;
+            let mut col = 0;
+            while col < 12 {
+                assert!(j < end && b[j] == b',');
+                let (m, k, next) = decimal(b, j + 1, end);
+                table[col / 3][col % 3][node] = m as f64 / pow10(k);
+                j = next;
+                col += 1;
+            }
+            assert!(j == end, "13 values a row");
+        }
+        i = end + 1;
+    }
+    let mut n = 0;
+    while n < NODES {
+        assert!(seen[n], "a node is missing");
+        n += 1;
+    }
+    table
+}
+
+/// Index of the end of the line starting at `i` (its `\n`, or the end).
+const fn line_end(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i] != b'\n' {
+        i += 1;
+    }
+    i
+}
+
+/// The unsigned decimal `d.ddd` at `b[i..end]` up to the next comma: its
+/// digits as an integer `m` and the number of decimals `k` (value `m /
+/// 10^k`), and the index after it.
+const fn decimal(b: &[u8], mut i: usize, end: usize) -> (u64, u32, usize) {
+    let (mut m, mut k, mut point) = (0u64, 0u32, false);
+    let start = i;
+    while i < end && b[i] != b',' && b[i] != b'\r' {
+        if b[i] == b'.' {
+            assert!(!point);
+            point = true;
+        } else {
+            assert!(b[i].is_ascii_digit());
+            m = m * 10 + (b[i] - b'0') as u64;
+            k += point as u32;
+        }
+        i += 1;
+    }
+    assert!(i > start && m < (1 << 53));
+    if i < end && b[i] == b'\r' {
+        i += 1;
+    }
+    (m, k, i)
+}
+
+/// `10^k`, exact for the table's few decimals: `m / 10^k` of two exact
+/// doubles is then the double nearest `m / 10^k`, which is what Rust's
+/// literal (and `str::parse`) gives.
+const fn pow10(k: u32) -> f64 {
+    assert!(k <= 22);
+    let mut p = 1.0;
+    let mut n = 0;
+    while n < k {
+        p *= 10.0;
+        n += 1;
+    }
+    p
+}
 
 /// The table's a/b node values in increasing order.
 pub const TABLE_A_OVER_B: [f64; NODES] = [
@@ -384,7 +419,8 @@ fn pchip(y: &[f64; NODES], i: usize, x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The Rust table equals the cited data file.
+    /// The compile-time parse of the data file equals `str::parse` of
+    /// every entry (the nearest `f64` to each printed decimal).
     #[test]
     fn table_matches_data_file() {
         let csv = include_str!("../../data/kalker_table_e3.csv");
@@ -413,6 +449,36 @@ mod tests {
             rows, NODES,
             "10 a/b rows and 9 b/a rows (a/b = 1 appears once)"
         );
+    }
+
+    /// Entries as printed in Kalker (1990), Table E.3, at the corners and
+    /// the middle of the table, and the C23 entry whose misprint the data
+    /// file notes.
+    #[test]
+    fn table_has_published_values() {
+        let nu0 = 0;
+        let (nu25, nu5) = (1, 2);
+        // [coefficient][nu][node]; node 0: a/b = 0.1, 9: a/b = 1, 18: b/a = 0.1.
+        assert_eq!(TABLE[0][nu0][0], 2.51);
+        assert_eq!(TABLE[0][nu5][18], 12.9);
+        assert_eq!(TABLE[1][nu5][18], 16.0);
+        assert_eq!(TABLE[1][nu25][9], 3.67);
+        assert_eq!(TABLE[2][nu0][0], 0.334);
+        assert_eq!(TABLE[2][nu25][7], 1.25);
+        assert_eq!(TABLE[3][nu0][0], 6.42);
+        assert_eq!(TABLE[3][nu5][18], 0.228);
+        assert_eq!(TABLE[3][nu25][12], 0.965);
+    }
+
+    /// At nu = 0 the longitudinal and lateral problems are the same
+    /// (Kalker 1967): C11 = C22 at every axis ratio, while for nu > 0 they
+    /// differ at every node.
+    #[test]
+    fn c11_equals_c22_at_zero_poisson_ratio() {
+        assert_eq!(TABLE[0][0], TABLE[1][0]);
+        for j in 1..3 {
+            assert!(TABLE[0][j].iter().zip(&TABLE[1][j]).all(|(a, b)| a != b));
+        }
     }
 
     #[test]
