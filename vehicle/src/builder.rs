@@ -18,6 +18,22 @@ use crate::contact::{ContactModel, CreepLaw, KecSettings, WheelRail};
 use crate::guard::{DerailmentGuard, DerailmentLimits};
 use crate::model::{BodyInfo, VehicleModel, WheelsetInfo};
 
+/// Builder-style setters: each `name(arg: T => field)` is a method
+/// `pub fn name(mut self, arg: T) -> Self` storing `arg` in `field` (a path
+/// such as `simulation.end_time`; several `arg => field` pairs set several
+/// fields), with the doc comment written before it.
+macro_rules! setters {
+    ($($(#[$doc:meta])* $name:ident($($arg:ident: $ty:ty => $($field:ident).+),+);)+) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(mut self, $($arg: $ty),+) -> Self {
+                $(self.$($field).+ = $arg;)+
+                self
+            }
+        )+
+    };
+}
+
 /// A rigid body (bogie frame, car body, ...): SI, track frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
@@ -52,17 +68,11 @@ impl Body {
         }
     }
 
-    /// Places the centre of mass `x` m ahead of the vehicle reference.
-    pub fn at(mut self, x: f64) -> Self {
-        self.x = x;
-        self
-    }
-
-    /// Starts with lateral displacement `y` (m, + left) and yaw `yaw` (rad).
-    pub fn displaced(mut self, y: f64, yaw: f64) -> Self {
-        self.y = y;
-        self.yaw = yaw;
-        self
+    setters! {
+        /// Places the centre of mass `x` m ahead of the vehicle reference.
+        at(x: f64 => x);
+        /// Starts with lateral displacement `y` (m, + left) and yaw `yaw` (rad).
+        displaced(y: f64 => y, yaw: f64 => yaw);
     }
 }
 
@@ -105,17 +115,11 @@ impl Wheelset {
         }
     }
 
-    /// Places the wheelset `x` m ahead of the vehicle reference.
-    pub fn at(mut self, x: f64) -> Self {
-        self.x = x;
-        self
-    }
-
-    /// Starts with lateral displacement `y` (m, + left) and yaw `yaw` (rad).
-    pub fn displaced(mut self, y: f64, yaw: f64) -> Self {
-        self.y = y;
-        self.yaw = yaw;
-        self
+    setters! {
+        /// Places the wheelset `x` m ahead of the vehicle reference.
+        at(x: f64 => x);
+        /// Starts with lateral displacement `y` (m, + left) and yaw `yaw` (rad).
+        displaced(y: f64 => y, yaw: f64 => yaw);
     }
 
     /// Uses `model` for this wheelset instead of the vehicle's.
@@ -208,6 +212,42 @@ impl SimulationSettings {
     }
 }
 
+/// What a checked number must be.
+#[derive(Clone, Copy)]
+enum Valid {
+    /// Finite.
+    Finite,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+    /// In (0, 1).
+    BelowOne,
+}
+
+impl Valid {
+    fn holds(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Valid::Finite => true,
+                Valid::Positive => v > 0.0,
+                Valid::NonNegative => v >= 0.0,
+                Valid::BelowOne => v > 0.0 && v < 1.0,
+            }
+    }
+}
+
+/// The first of the checks `(field, value, rule, expected)` that fails, as
+/// [`VehicleError::InvalidField`].
+fn first_invalid<F: Into<String>, const N: usize>(
+    checks: [(F, f64, Valid, &str); N],
+) -> Result<(), VehicleError> {
+    match checks.into_iter().find(|(_, v, rule, _)| !rule.holds(*v)) {
+        Some((field, v, _, expected)) => Err(VehicleError::invalid(field, v, expected)),
+        None => Ok(()),
+    }
+}
+
 enum Part {
     Rigid(Body),
     Wheelset(Wheelset),
@@ -274,52 +314,23 @@ impl VehicleBuilder {
         }
     }
 
-    /// The contact model of every wheelset that does not set its own.
-    pub fn contact(mut self, model: ContactModel) -> Self {
-        self.contact = model;
-        self
-    }
-
-    /// The creep law (friction, Polach parameters, material).
-    pub fn creep(mut self, law: CreepLaw) -> Self {
-        self.creep = law;
-        self
-    }
-
-    /// Gravitational acceleration, m/s^2 (downward).
-    pub fn gravity(mut self, g: f64) -> Self {
-        self.gravity = g;
-        self
-    }
-
-    /// Arc length of the vehicle reference at t = 0, m.
-    pub fn start_at(mut self, s0: f64) -> Self {
-        self.start_s = s0;
-        self
-    }
-
-    /// Which bodies are driven at the prescribed speed.
-    pub fn drive(mut self, drive: Drive) -> Self {
-        self.drive = drive;
-        self
-    }
-
-    /// Derailment limits of every wheelset's guard.
-    pub fn derailment_limits(mut self, limits: DerailmentLimits) -> Self {
-        self.limits = limits;
-        self
-    }
-
-    /// Integrator and output settings.
-    pub fn simulation(mut self, settings: SimulationSettings) -> Self {
-        self.simulation = settings;
-        self
-    }
-
-    /// Simulated time, s.
-    pub fn end_time(mut self, t: f64) -> Self {
-        self.simulation.end_time = t;
-        self
+    setters! {
+        /// The contact model of every wheelset that does not set its own.
+        contact(model: ContactModel => contact);
+        /// The creep law (friction, Polach parameters, material).
+        creep(law: CreepLaw => creep);
+        /// Gravitational acceleration, m/s^2 (downward).
+        gravity(g: f64 => gravity);
+        /// Arc length of the vehicle reference at t = 0, m.
+        start_at(s0: f64 => start_s);
+        /// Which bodies are driven at the prescribed speed.
+        drive(drive: Drive => drive);
+        /// Derailment limits of every wheelset's guard.
+        derailment_limits(limits: DerailmentLimits => limits);
+        /// Integrator and output settings.
+        simulation(settings: SimulationSettings => simulation);
+        /// Simulated time, s.
+        end_time(t: f64 => simulation.end_time);
     }
 
     /// The settings as they stand.
@@ -365,60 +376,58 @@ impl VehicleBuilder {
     }
 
     fn check(&self) -> Result<(), VehicleError> {
-        let positive = |field: String, v: f64, what: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(VehicleError::invalid(field, v, what))
-            }
-        };
-        let finite = |field: String, v: f64, what: &str| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(VehicleError::invalid(field, v, what))
-            }
-        };
-        positive("speed".into(), self.speed, "a forward speed in m/s > 0")?;
-        positive(
-            "gravity".into(),
-            self.gravity + 1.0,
-            "a gravitational acceleration >= 0 in m/s^2",
-        )?;
-        finite("start_s".into(), self.start_s, "an arc length in m")?;
         let st = &self.simulation;
-        positive(
-            "simulation.end_time".into(),
-            st.end_time,
-            "a simulated time in s > 0 (VehicleBuilder::end_time)",
-        )?;
-        positive(
-            "simulation.output_interval".into(),
-            st.output_interval,
-            "an output interval in s > 0",
-        )?;
-        positive(
-            "simulation.summary_window".into(),
-            st.summary_window,
-            "an averaging window in s > 0",
-        )?;
-        positive(
-            "simulation.max_step".into(),
-            st.max_step,
-            "a maximum step in s > 0",
-        )?;
-        positive(
-            "simulation.atol".into(),
-            st.atol,
-            "an absolute tolerance > 0",
-        )?;
-        if !(st.rtol.is_finite() && st.rtol > 0.0 && st.rtol < 1.0) {
-            return Err(VehicleError::invalid(
+        first_invalid([
+            (
+                "speed",
+                self.speed,
+                Valid::Positive,
+                "a forward speed in m/s > 0",
+            ),
+            (
+                "gravity",
+                self.gravity,
+                Valid::NonNegative,
+                "a gravitational acceleration >= 0 in m/s^2",
+            ),
+            ("start_s", self.start_s, Valid::Finite, "an arc length in m"),
+            (
+                "simulation.end_time",
+                st.end_time,
+                Valid::Positive,
+                "a simulated time in s > 0 (VehicleBuilder::end_time)",
+            ),
+            (
+                "simulation.output_interval",
+                st.output_interval,
+                Valid::Positive,
+                "an output interval in s > 0",
+            ),
+            (
+                "simulation.summary_window",
+                st.summary_window,
+                Valid::Positive,
+                "an averaging window in s > 0",
+            ),
+            (
+                "simulation.max_step",
+                st.max_step,
+                Valid::Positive,
+                "a maximum step in s > 0",
+            ),
+            (
+                "simulation.atol",
+                st.atol,
+                Valid::Positive,
+                "an absolute tolerance > 0",
+            ),
+            (
                 "simulation.rtol",
                 st.rtol,
+                Valid::BelowOne,
                 "a relative tolerance in (0, 1)",
-            ));
-        }
+            ),
+        ])?;
         if !(1..=5).contains(&st.max_order) {
             return Err(VehicleError::invalid(
                 "simulation.max_order",
@@ -450,30 +459,27 @@ impl VehicleBuilder {
             }
             let (kind, mass, inertia, x, y, yaw) = match p {
                 Part::Rigid(b) => {
-                    positive(
+                    first_invalid([(
                         format!("body \"{name}\": height"),
                         b.height,
+                        Valid::Positive,
                         "a centre-of-mass height above the rail tops in m > 0",
-                    )?;
+                    )])?;
                     ("body", b.mass, b.inertia, b.x, b.y, b.yaw)
                 }
                 Part::Wheelset(w) => ("wheelset", w.mass, w.inertia, w.x, w.y, w.yaw),
             };
-            positive(format!("{kind} \"{name}\": mass"), mass, "a mass in kg > 0")?;
-            for (k, v) in inertia.iter().enumerate() {
-                positive(
-                    format!("{kind} \"{name}\": inertia[{k}]"),
-                    *v,
-                    "a moment of inertia in kg m^2 > 0",
-                )?;
-            }
-            finite(format!("{kind} \"{name}\": x"), x, "a position in m")?;
-            finite(
-                format!("{kind} \"{name}\": y"),
-                y,
-                "a lateral displacement in m",
-            )?;
-            finite(format!("{kind} \"{name}\": yaw"), yaw, "a yaw angle in rad")?;
+            let field = |f: &str| format!("{kind} \"{name}\": {f}");
+            let moment = "a moment of inertia in kg m^2 > 0";
+            first_invalid([
+                (field("mass"), mass, Valid::Positive, "a mass in kg > 0"),
+                (field("inertia[0]"), inertia[0], Valid::Positive, moment),
+                (field("inertia[1]"), inertia[1], Valid::Positive, moment),
+                (field("inertia[2]"), inertia[2], Valid::Positive, moment),
+                (field("x"), x, Valid::Finite, "a position in m"),
+                (field("y"), y, Valid::Finite, "a lateral displacement in m"),
+                (field("yaw"), yaw, Valid::Finite, "a yaw angle in rad"),
+            ])?;
             let s0 = self.start_s + x;
             let s_end = s0 + self.speed * st.end_time;
             if s0 < 0.0 || s_end > length {

@@ -122,6 +122,12 @@ fn bad_input_names_the_field() {
     v.add_body(Body::new("extra", -1.0, [1.0, 1.0, 1.0], 1.0));
     assert!(msg(v).contains("body \"extra\": mass"));
     let mut v = bogie(wr.clone(), ContactModel::kec(), 0.1);
+    v.add_body(Body::new("extra", 1.0, [1.0, 1.0, 0.0], 1.0));
+    assert!(msg(v).contains("body \"extra\": inertia[2]"));
+    // Gravity must be >= 0 (the value named as given).
+    let m = msg(bogie(wr.clone(), ContactModel::kec(), 0.1).gravity(-0.5));
+    assert!(m.contains("gravity") && m.contains("-0.5"), "{m}");
+    let mut v = bogie(wr.clone(), ContactModel::kec(), 0.1);
     v.add_body(Body::new("frame", 1.0, [1.0, 1.0, 1.0], 1.0));
     assert!(msg(v).contains("used twice"));
     let v = VehicleBuilder::new("empty", tangent(), wr.clone(), 10.0).end_time(1.0);

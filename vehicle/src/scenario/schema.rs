@@ -1340,33 +1340,7 @@ fn read_consist(
 mod tests {
     use super::*;
 
-    const WHEELSET: &str = r#"
-[scenario]
-name = "wheelset_r100"
-end_time_s = 33.0
-
-[track]
-[[track.segment]]
-type = "tangent"
-length_m = 20.0
-[[track.segment]]
-type = "transition"
-length_m = 10.0
-[[track.segment]]
-type = "curve"
-length_m = 300.0
-radius_m = 100.0
-direction = "left"
-
-[[body]]
-name = "wheelset"
-type = "wheelset"
-mass_kg = 1109.0
-inertia_kg_m2 = [605.9, 61.6, 605.9]
-
-[motion]
-speed_m_s = 10.0
-"#;
+    use crate::scenario::test_support::{WHEELSET, assert_reported};
 
     #[test]
     fn minimal_wheelset_reads_with_defaults() {
@@ -1388,26 +1362,14 @@ speed_m_s = 10.0
             .replace("radius_m = 100.0", "radius_m = nan");
         let d = parse_scenario(Path::new("w.toml"), &bad).expect_err("invalid");
         let text: Vec<String> = d.iter().map(|x| x.to_string()).collect();
-        assert!(
-            text.iter()
-                .any(|m| m.contains("body[1].mass_kg") && m.contains("> 0")),
-            "{text:#?}"
-        );
-        assert!(
-            text.iter()
-                .any(|m| m.contains("motion.speed_m_s") && m.contains("missing")),
-            "{text:#?}"
-        );
-        assert!(
-            text.iter()
-                .any(|m| m.contains("motion.sped_m_s") && m.contains("did you mean \"speed_m_s\"")),
-            "{text:#?}"
-        );
-        assert!(
-            text.iter()
-                .any(|m| m.contains("track.segment[3].radius_m") && m.contains("finite")),
-            "{text:#?}"
-        );
+        for (field, says) in [
+            ("body[1].mass_kg", "> 0"),
+            ("motion.speed_m_s", "missing"),
+            ("motion.sped_m_s", "did you mean \"speed_m_s\""),
+            ("track.segment[3].radius_m", "finite"),
+        ] {
+            assert_reported(&text, field, says);
+        }
         assert!(text.iter().all(|m| m.starts_with("w.toml:")), "{text:#?}");
     }
 
@@ -1474,7 +1436,7 @@ speed_m_s = 10.0
             "contact.jump_threshold_mm",
             "contact.clip_at_centre",
         ] {
-            assert!(text.iter().any(|m| m.contains(f)), "{f}: {text:#?}");
+            assert_reported(&text, f, "");
         }
         // The tread-jump lengths: absent = the same as every jump's; both or
         // neither; mapped to the library's regularisation in m.
@@ -1532,54 +1494,11 @@ speed_m_s = 10.0
     /// Bad suspension data is reported with its field and line, all at once.
     #[test]
     fn bad_suspension_elements_name_field_and_line() {
+        // Five bad elements (testdata/bad_suspensions.toml), appended after
+        // an empty line: errors are reported at line base + 1 + line in that file.
         let s = format!(
-            r#"{WHEELSET}
-[[suspension]]
-name = "neg"
-body1 = "wheelset"
-point1_m = [0, 1, 0]
-body2 = "track"
-point2_m = [0, 1, 0.46]
-kx_n_per_m = -1e6
-ky_n_per_m = nan
-[[suspension]]
-name = "stop"
-type = "bump_stop"
-body1 = "wheelset"
-point1_m = [0, 0, 0]
-body2 = "track"
-point2_m = [0, 0, 0.46]
-axis = [0, 1, 0.1]
-table_mm_kn = [[25, 0], [30, 0.6], [35, 0.5]]
-[[suspension]]
-name = "short"
-type = "bump_stop"
-body1 = "wheelset"
-point1_m = [0, 0, 0]
-body2 = "track"
-point2_m = [0, 0, 0.46]
-axis = "y"
-table_mm_kn = [[25, 0]]
-[[suspension]]
-name = "skew"
-body1 = "wheelset"
-point1_m = [0, 0, 0]
-body2 = "trak"
-point2_m = [0, 0, 0.46]
-x_axis = [1, 0, 0]
-z_axis = [0.6, 0, 0.8]
-kz_n_per_m = 1e6
-[[suspension]]
-name = "mixed"
-body1 = "wheelset"
-point1_m = [0, 0, 0]
-body2 = "track"
-point2_m = [0, 0, 0.46]
-axis = "x"
-k_axial_n_per_m = 1e6
-k_shear_n_per_m = 1e6
-kx_n_per_m = 1e6
-"#
+            "{WHEELSET}\n{}",
+            include_str!("testdata/bad_suspensions.toml")
         );
         let d = parse_scenario(Path::new("w.toml"), &s).expect_err("invalid");
         let find = |field: &str, msg: &str| {
@@ -1648,6 +1567,7 @@ mod shipped {
 #[cfg(test)]
 mod consist {
     use super::*;
+    use crate::scenario::test_support::assert_reported;
 
     fn train(extra: &[Override]) -> Result<Scenario, Vec<Diagnostic>> {
         let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/train_r1000.toml");
@@ -1739,32 +1659,25 @@ mod consist {
             "consist.coupler.rear_body",
             "\"rear_wheelset\"",
         )]);
-        assert!(
-            m.iter()
-                .any(|x| x.contains("consist.coupler.rear_body") && x.contains("wheelset")),
-            "{m:#?}"
-        );
+        assert_reported(&m, "consist.coupler.rear_body", "wheelset");
         let m = msgs(&[Override::new(
             "consist.coupler.front_body",
             "\"bogie_frme\"",
         )]);
-        assert!(
-            m.iter().any(|x| x.contains("did you mean \"bogie_frame\"")),
-            "{m:#?}"
+        assert_reported(
+            &m,
+            "consist.coupler.front_body",
+            "did you mean \"bogie_frame\"",
         );
         let m = msgs(&[Override::new("consist.count", "0")]);
-        assert!(m.iter().any(|x| x.contains("consist.count")), "{m:#?}");
+        assert_reported(&m, "consist.count", "");
         // A train that does not fit behind the start point is named.
         let m = msgs(&[
             Override::new("consist.count", "40"),
             Override::new("motion.start_s_m", "80.0"),
         ]);
-        assert!(
-            m.iter()
-                .any(|x| x.contains("bogie_frame_40") && x.contains("before the track begins")),
-            "{m:#?}"
-        );
+        assert_reported(&m, "bogie_frame_40", "before the track begins");
         let m = msgs(&[Override::new("consist.spacing_m", "-5.0")]);
-        assert!(m.iter().any(|x| x.contains("consist.spacing_m")), "{m:#?}");
+        assert_reported(&m, "consist.spacing_m", "");
     }
 }

@@ -176,35 +176,14 @@ pub fn engine_element_named(
 mod tests {
     use super::*;
     use crate::scenario::parse_scenario;
+    use crate::scenario::test_support::{FRAME, WHEELSET};
     use engine::{RigidBody, SystemBuilder};
     use integrators::OdeProblem;
     use std::path::Path;
     use wheel_rail::track::TrackBuilder;
 
-    const BASE: &str = r#"
-[scenario]
-name = "t"
-end_time_s = 1.0
-[track]
-[[track.segment]]
-type = "tangent"
-length_m = 100.0
-[[body]]
-name = "ws"
-type = "wheelset"
-mass_kg = 1000.0
-inertia_kg_m2 = [500.0, 60.0, 500.0]
-[[body]]
-name = "frame"
-mass_kg = 2000.0
-inertia_kg_m2 = [1000.0, 1500.0, 2000.0]
-height_m = 0.6
-[motion]
-speed_m_s = 10.0
-"#;
-
     fn specs(extra: &str) -> Vec<SuspensionSpec> {
-        let text = format!("{BASE}{extra}");
+        let text = format!("{WHEELSET}{FRAME}{extra}");
         match parse_scenario(Path::new("t.toml"), &text) {
             Ok(s) => s.suspensions,
             Err(d) => panic!("{d:#?}"),
@@ -216,7 +195,7 @@ speed_m_s = 10.0
     fn outputs_at_pitch(spec: &SuspensionSpec, pitch: f64, frame_pitch: f64) -> Vec<f64> {
         let mut b = SystemBuilder::new(TrackBuilder::new().tangent(100.0).build().unwrap());
         let ws = b.add_body(
-            RigidBody::new("ws", 1000.0, [500.0, 60.0, 500.0]),
+            RigidBody::new("wheelset", 1109.0, [605.9, 61.6, 605.9]),
             [10.0, 0.002, 0.461, 0.001, pitch, 0.003],
             [10.0, 0.0, 0.0, 0.0, 21.7, 0.0],
         );
@@ -226,7 +205,7 @@ speed_m_s = 10.0
             [10.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
         let lookup = |n: &str| match n {
-            "ws" => Some(BodyRef {
+            "wheelset" => Some(BodyRef {
                 handle: ws,
                 wheelset: true,
             }),
@@ -246,101 +225,51 @@ speed_m_s = 10.0
         out
     }
 
+    /// A primary bushing at y = 1 m from `body1` (point z `z1`, m) to
+    /// `body2` (point z `z2`).
+    fn primary(body1: &str, z1: f64, body2: &str, z2: f64) -> SuspensionSpec {
+        specs(&format!(
+            r#"
+[[suspension]]
+name = "primary"
+body1 = "{body1}"
+point1_m = [0.0, 1.0, {z1:?}]
+body2 = "{body2}"
+point2_m = [0.0, 1.0, {z2:?}]
+kx_n_per_m = 31.391e6
+ky_n_per_m = 3.884e6
+kz_n_per_m = 1.22e6
+"#
+        ))
+        .remove(0)
+    }
+
     /// On a wheelset the element is attached to the axle box: its force
     /// does not change with the spin angle (on the spinning frame an
-    /// anisotropic bushing's force would).
+    /// anisotropic bushing's force would). The frame's own pitch does turn
+    /// a frame-attached element.
     #[test]
     fn wheelset_elements_use_the_non_rotating_axle_box() {
-        let s = specs(
-            r#"
-[[suspension]]
-name = "primary"
-body1 = "ws"
-point1_m = [0.0, 1.0, 0.05]
-body2 = "track"
-point2_m = [0.0, 1.0, 0.5]
-kx_n_per_m = 31.391e6
-ky_n_per_m = 3.884e6
-kz_n_per_m = 1.22e6
-"#,
-        );
-        let a = outputs_at_pitch(&s[0], 0.0, 0.0);
-        let b = outputs_at_pitch(&s[0], 1.1, 0.0);
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() < 1e-6 * (1.0 + x.abs()), "{a:?} vs {b:?}");
+        for (spec, on_frame) in [
+            (primary("wheelset", 0.05, "track", 0.5), false),
+            (primary("frame", -0.14, "wheelset", 0.0), true),
+        ] {
+            let a = outputs_at_pitch(&spec, 0.0, 0.0);
+            let b = outputs_at_pitch(&spec, 1.1, 0.0);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-6 * (1.0 + x.abs()), "{a:?} vs {b:?}");
+            }
+            if on_frame {
+                let c = outputs_at_pitch(&spec, 0.0, 0.01);
+                assert!((a[0] - c[0]).abs() > 1.0, "{a:?} vs {c:?}");
+            }
         }
-        // The frame's own pitch does turn a frame-attached element.
-        let s = specs(
-            r#"
-[[suspension]]
-name = "primary"
-body1 = "frame"
-point1_m = [0.0, 1.0, -0.14]
-body2 = "ws"
-point2_m = [0.0, 1.0, 0.0]
-kx_n_per_m = 31.391e6
-ky_n_per_m = 3.884e6
-kz_n_per_m = 1.22e6
-"#,
-        );
-        let a = outputs_at_pitch(&s[0], 0.0, 0.0);
-        let b = outputs_at_pitch(&s[0], 1.1, 0.0);
-        let c = outputs_at_pitch(&s[0], 0.0, 0.01);
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() < 1e-6 * (1.0 + x.abs()), "{a:?} vs {b:?}");
-        }
-        assert!((a[0] - c[0]).abs() > 1.0, "{a:?} vs {c:?}");
     }
 
     /// Every element type maps to an engine element with its outputs.
     #[test]
     fn every_element_type_builds() {
-        let s = specs(
-            r#"
-[[suspension]]
-name = "bush"
-body1 = "frame"
-point1_m = [0.0, 1.0, -0.14]
-body2 = "ws"
-point2_m = [0.0, 1.0, 0.0]
-axis = "x"
-k_axial_n_per_m = 8e6
-k_shear_n_per_m = 1e6
-preload_kn = [0.0, 0.0, 5.0]
-[[suspension]]
-name = "yaw_damper"
-type = "series_spring_damper"
-body1 = "frame"
-point1_m = [1.0, 1.2, 0.0]
-body2 = "track"
-point2_m = [-1.0, 1.2, 0.6]
-k_n_per_m = 6e6
-c_n_s_per_m = 2.5e5
-[[suspension]]
-name = "stop"
-type = "bump_stop"
-body1 = "frame"
-point1_m = [0.0, 0.0, -0.14]
-body2 = "ws"
-point2_m = [0.0, 0.0, 0.0]
-axis = "y"
-table_mm_kn = [[25, 0], [30, 0.6], [35, 1.76]]
-[[suspension]]
-name = "arb"
-type = "anti_roll_bar"
-body1 = "frame"
-body2 = "track"
-k_n_m_per_rad = 2.5e6
-[[suspension]]
-name = "link"
-type = "traction_link"
-body1 = "frame"
-point1_m = [0.0, 0.0, -0.3]
-body2 = "track"
-point2_m = [-2.0, 0.0, 0.3]
-k_n_per_m = 5e6
-"#,
-        );
+        let s = specs(include_str!("testdata/every_element_type.toml"));
         assert_eq!(s.len(), 5);
         match &s[4].element {
             ElementSpec::TractionLink { free_length_m, .. } => {
