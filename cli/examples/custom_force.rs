@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 /// A force of `lateral_n` newtons along the track's lateral axis (+ left),
 /// applied at the body's centre of mass.
 struct Wind {
-    bodies: [BodyHandle; 1],
+    body: BodyHandle,
     lateral_n: f64,
 }
 
@@ -23,17 +23,18 @@ impl ForceElement for Wind {
     fn name(&self) -> &str {
         "wind"
     }
+    /// The one body it acts on (the engine couples an element's bodies in
+    /// the Jacobian's sparsity pattern).
     fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
+        std::slice::from_ref(&self.body)
     }
     fn add_forces_in_place(
         &mut self,
         ctx: &ForceContext,
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
-        let b = self.bodies[0];
-        let f = ctx.kinematics(b).track_rotation * Vector3::new(0.0, self.lateral_n, 0.0);
-        out.add_force_at_offset(b, &Vector3::zeros(), &f);
+        let f = ctx.kinematics(self.body).track_rotation * Vector3::new(0.0, self.lateral_n, 0.0);
+        out.add_force_at_offset(self.body, &Vector3::zeros(), &f);
         Ok(())
     }
 }
@@ -60,7 +61,7 @@ fn main() -> anyhow::Result<()> {
         2e4,
     ));
     b.add_force(Wind {
-        bodies: [h],
+        body: h,
         lateral_n: wind,
     });
     b.add_constraint(PrescribedCoordinate::driving(h, 0.0, 1.0));
