@@ -286,25 +286,18 @@ impl ContactSearch {
                     iterations: it,
                 });
             }
-            let mut trial = un;
-            loop {
-                if let Some(x) = self.at_u(side, frame, rails, trial, th, v, &mut hints) {
-                    u = trial;
-                    (th, v, w, r, phi, dphi) = x;
-                    break;
-                }
-                // Shrink the bracket past the failed point (it is on the
-                // side of the step) and back off toward the solved one.
-                if trial > u {
-                    hi = hi.min(trial);
-                } else {
-                    lo = lo.max(trial);
-                }
-                trial = u + 0.5 * (trial - u);
-                if (trial - u).abs() <= tol {
-                    return None;
-                }
-            }
+            // Shrink the bracket past each failed point (it is on the side
+            // of the step) and back off toward the solved one.
+            let (un, x) =
+                self.at_u_toward(side, frame, rails, u, un, (th, v), &mut hints, |t| {
+                    if t > u {
+                        hi = hi.min(t);
+                    } else {
+                        lo = lo.max(t);
+                    }
+                })?;
+            u = un;
+            (th, v, w, r, phi, dphi) = x;
         }
         None
     }

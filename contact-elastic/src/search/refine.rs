@@ -11,6 +11,10 @@ use super::ContactSearch;
 use super::persistence::EffectiveDepth;
 use super::zones::ContactGeometry;
 use crate::geometry::{PoseFrame, RailPoint, WheelPoint};
+
+/// A solution of [`ContactSearch::at_u`] at a wheel profile coordinate `u`:
+/// `(theta, rail_y, wheel point, rail point, phi, dphi/du)`.
+pub(super) type AtU = (f64, f64, WheelPoint, RailPoint, f64, f64);
 impl ContactSearch {
     /// Closest rail point to the wheel point `w`: Newton on F1(y_r) = 0 from
     /// `v0` with a 2 mm step limit.
@@ -46,11 +50,41 @@ impl ContactSearch {
         None
     }
 
+    /// [`Self::at_u`] at `target` from the surface parameters `(theta,
+    /// v)` solved at `u`; where it does not solve, at the step from `u`
+    /// halved until it does. `failed` sees each trial point that did not
+    /// solve. Returns the point reached and its solution; `None` when the
+    /// step has shrunk to the Newton tolerance.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn at_u_toward(
+        &mut self,
+        side: Side,
+        frame: &PoseFrame,
+        rails: &RailIrregularitySample,
+        u: f64,
+        target: f64,
+        (th, v): (f64, f64),
+        hints: &mut (usize, usize),
+        mut failed: impl FnMut(f64),
+    ) -> Option<(f64, AtU)> {
+        let tol = self.settings.newton_tolerance;
+        let mut trial = target;
+        loop {
+            if let Some(x) = self.at_u(side, frame, rails, trial, th, v, hints) {
+                return Some((trial, x));
+            }
+            failed(trial);
+            trial = u + 0.5 * (trial - u);
+            if (trial - u).abs() <= tol {
+                return None;
+            }
+        }
+    }
+
     /// Solves F3 = 0 (and F1 = 0 by [`Self::inner`]) for `theta` at a fixed
     /// wheel parameter `u`, by Newton with the total derivative along F1 = 0.
     /// Returns the point and `phi = F2 / |n|` with `d phi / du` along the
-    /// manifold F1 = F3 = 0.
-    #[allow(clippy::type_complexity)]
+    /// manifold F1 = F3 = 0 ([`AtU`]).
     pub(super) fn at_u(
         &mut self,
         side: Side,
@@ -60,7 +94,7 @@ impl ContactSearch {
         th0: f64,
         v0: f64,
         hints: &mut (usize, usize),
-    ) -> Option<(f64, f64, WheelPoint, RailPoint, f64, f64)> {
+    ) -> Option<AtU> {
         let sg = side.sign();
         let r0 = self.geometry.placement().r0();
         let tol = self.settings.newton_tolerance;
@@ -173,19 +207,11 @@ impl ContactSearch {
             // Where theta or the rail point cannot be solved at the trial
             // point (e.g. a Newton step from the conformal root onto the
             // flange flank), back off toward the last solved point instead
-            // of giving up: the step is halved until the point solves.
-            let mut trial = un;
-            loop {
-                if let Some(x) = self.at_u(side, frame, rails, trial, th, v, &mut hints) {
-                    u = trial;
-                    (th, v, w, r, phi, dphi) = x;
-                    break;
-                }
-                trial = u + 0.5 * (trial - u);
-                if (trial - u).abs() <= tol {
-                    return None;
-                }
-            }
+            // of giving up.
+            let (un, x) =
+                self.at_u_toward(side, frame, rails, u, un, (th, v), &mut hints, |_| {})?;
+            u = un;
+            (th, v, w, r, phi, dphi) = x;
         }
         None
     }
