@@ -109,6 +109,27 @@ fn contact(args: &[&str], out: &Path) -> Vec<HashMap<String, String>> {
     rows
 }
 
+/// `railkec contact` of the cylindrical wheel on a rail crowned with radius
+/// `r_mm` (no cant, centred, 10 kN per wheel) with `extra` options; the
+/// rows of its CSV `name`.
+fn on_crown(r_mm: f64, extra: &[&str], name: &str) -> Vec<HashMap<String, String>> {
+    let (wheel, rail) = (cylinder_wheel(), crowned_rail(r_mm));
+    let mut args = vec![
+        "--wheel",
+        wheel.to_str().unwrap(),
+        "--rail",
+        rail.to_str().unwrap(),
+        "--cant",
+        "0",
+        "--y",
+        "0",
+        "--load-n",
+        "10000",
+    ];
+    args.extend_from_slice(extra);
+    contact(&args, &tmp(name))
+}
+
 /// Timoshenko & Goodier's table (Sect. 140) at theta = 60 deg:
 /// m = 1.486 (long semi-axis), n = 0.717 (short), printed to 3 decimals
 /// (the entry railkec reproduces, wheel-rail/tests/hertz_tables.rs).
@@ -117,7 +138,6 @@ const N60: f64 = 0.717;
 
 #[test]
 fn hertz_cylinder_on_crowned_rail_matches_classical_table() {
-    let wheel = cylinder_wheel();
     let r0 = 0.46;
     let a_exp = 0.5 / r0;
     // (rail crown radius mm, expected B, expected table (m, n) or circle).
@@ -129,24 +149,10 @@ fn hertz_cylinder_on_crowned_rail_matches_classical_table() {
         (r0 * 1e3, a_exp, (1.0, 1.0)),
     ];
     for (k, &(r_mm, b_exp, (m_tab, n_tab))) in cases.iter().enumerate() {
-        let rail = crowned_rail(r_mm);
-        let out = tmp(&format!("hertz_{k}.csv"));
-        let rows = contact(
-            &[
-                "--wheel",
-                wheel.to_str().unwrap(),
-                "--rail",
-                rail.to_str().unwrap(),
-                "--cant",
-                "0",
-                "--y",
-                "0",
-                "--load-n",
-                "10000",
-                "--min-lateral-curvature",
-                "1e-6",
-            ],
-            &out,
+        let rows = on_crown(
+            r_mm,
+            &["--min-lateral-curvature", "1e-6"],
+            &format!("hertz_{k}.csv"),
         );
         assert_eq!(rows.len(), 2, "one patch per wheel on crown {r_mm} mm");
         for row in &rows {
@@ -193,26 +199,7 @@ fn hertz_cylinder_on_plane_tends_to_line_contact() {
     // Cylinder of radius r0 on a plane: a line contact with half-width a and
     // p0 = E* a / (2 r0) (Johnson 1985, Eq. 4.45). The flat rail is a 1 km
     // crown, so B/A = 4.6e-4 and the ellipse is ~100 times longer than wide.
-    let wheel = cylinder_wheel();
-    let rail = crowned_rail(1e6);
-    let out = tmp("plane.csv");
-    let rows = contact(
-        &[
-            "--wheel",
-            wheel.to_str().unwrap(),
-            "--rail",
-            rail.to_str().unwrap(),
-            "--cant",
-            "0",
-            "--y",
-            "0",
-            "--load-n",
-            "10000",
-            "--min-lateral-curvature",
-            "1e-9",
-        ],
-        &out,
-    );
+    let rows = on_crown(1e6, &["--min-lateral-curvature", "1e-9"], "plane.csv");
     let row = rows
         .iter()
         .filter(|r| r["wheel"] == "left")
@@ -359,23 +346,7 @@ fn equal_load_free_rolling_benchmark_sweep() {
 }
 
 fn cylinder_case(extra: &[&str], name: &str) -> HashMap<String, String> {
-    let wheel = cylinder_wheel();
-    let rail = crowned_rail(153.333_333_333);
-    let out = tmp(name);
-    let mut args = vec![
-        "--wheel",
-        wheel.to_str().unwrap(),
-        "--rail",
-        rail.to_str().unwrap(),
-        "--cant",
-        "0",
-        "--y",
-        "0",
-        "--load-n",
-        "10000",
-    ];
-    args.extend_from_slice(extra);
-    contact(&args, &out)
+    on_crown(153.333_333_333, extra, name)
         .into_iter()
         .find(|r| r["wheel"] == "left")
         .unwrap()
