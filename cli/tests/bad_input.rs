@@ -4,9 +4,11 @@
 //! contain (`expect:`). Every case must exit non-zero, name what is wrong,
 //! and never panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::railkec;
 
 fn corpus() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/bad-input")
@@ -55,11 +57,7 @@ fn every_bad_input_gives_its_message_and_no_panic() {
             !args.is_empty() && !expects.is_empty(),
             "{stem}: malformed .expect"
         );
-        let out = Command::cargo_bin("railkec")
-            .unwrap()
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = railkec().args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         if out.status.success() {
             failures.push(format!("{stem}: exited 0"));

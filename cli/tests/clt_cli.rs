@@ -1,21 +1,17 @@
 //! `railkec clt` end to end: the CSV columns, the plot, profile files and
 //! clear errors for bad input.
 
+mod common;
+
 use std::path::PathBuf;
 
-use assert_cmd::Command;
+use common::railkec;
 use predicates::prelude::*;
 
 const COLUMNS: &str = "y_mm,z_mm,roll_mrad,delta_r_mm,left_wheel_y_mm,left_rail_y_mm,left_radius_mm,left_angle_rad,left_gap2_mm,left_wheel_y2_mm,right_wheel_y_mm,right_rail_y_mm,right_radius_mm,right_angle_rad,right_gap2_mm,right_wheel_y2_mm";
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("clt_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn railkec() -> Command {
-    Command::cargo_bin("railkec").unwrap()
+    common::scratch("clt_cli").join(name)
 }
 
 #[test]

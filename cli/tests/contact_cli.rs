@@ -6,11 +6,13 @@
 //! per-patch forces, Kalker's linear theory at small creepage and Coulomb
 //! saturation of Polach; and the command's error handling.
 
+mod common;
+
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::railkec;
 use predicates::prelude::*;
 use wheel_rail::creep::KalkerCoefficients;
 
@@ -28,9 +30,7 @@ fn e_star() -> f64 {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("contact_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch("contact_cli").join(name)
 }
 
 /// A cylindrical wheel profile (z = 0 over the whole width), mm, z up.
@@ -92,8 +92,7 @@ fn num(row: &HashMap<String, String>, col: &str) -> f64 {
 }
 
 fn contact(args: &[&str], out: &Path) -> Vec<HashMap<String, String>> {
-    Command::cargo_bin("railkec")
-        .unwrap()
+    railkec()
         .arg("contact")
         .args(args)
         .arg("--out")
@@ -223,8 +222,7 @@ fn hertz_cylinder_on_plane_tends_to_line_contact() {
 fn clt_row(y_mm: f64) -> HashMap<String, String> {
     let out = tmp(&format!("clt_{y_mm}.csv"));
     let y = format!("{y_mm}");
-    Command::cargo_bin("railkec")
-        .unwrap()
+    railkec()
         .args(["clt", "--y-min", &y, "--y-max", &y, "--dy", "1", "--out"])
         .arg(&out)
         .assert()
@@ -406,8 +404,7 @@ fn polach_equals_kalker_linear_at_small_creepage_and_saturates() {
 #[test]
 fn sweep_writes_one_row_per_patch_and_a_table() {
     let out = tmp("sweep.csv");
-    Command::cargo_bin("railkec")
-        .unwrap()
+    railkec()
         .args([
             "contact",
             "--y-min",
@@ -450,8 +447,7 @@ fn bad_options_give_clear_errors() {
         ),
     ];
     for (args, msg) in cases {
-        Command::cargo_bin("railkec")
-            .unwrap()
+        railkec()
             .arg("contact")
             .args(args)
             .assert()

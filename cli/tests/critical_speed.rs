@@ -13,9 +13,11 @@
 //! Nothing of it comes from the simulation: the profiles go through
 //! `wheel_rail` only.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::railkec;
 use nalgebra::Matrix4;
 use wheel_rail::clt::ContactLookupTable;
 use wheel_rail::creep::KalkerCoefficients;
@@ -256,8 +258,7 @@ fn cone_wheelset_critical_speed_is_wickens_linear_one() {
         lin.conicity, lin.f11, lin.f22, lin.k_g, lin.b, lin.r0
     );
     let out = dir.join("out");
-    let assert = Command::cargo_bin("railkec")
-        .unwrap()
+    let assert = railkec()
         .args(["critical-speed"])
         .arg(&scenario)
         .args([
@@ -327,8 +328,7 @@ fn bad_arguments_and_short_track_are_named() {
         (vec!["--set", "motion.speed_m_s=-3"], "speed_m_s"),
         (vec!["--set", "body[wheelset].y_mm=0"], "--offset-mm"),
     ] {
-        let a = Command::cargo_bin("railkec")
-            .unwrap()
+        let a = railkec()
             .arg("critical-speed")
             .arg(&scenario)
             .args(&args)

@@ -1,19 +1,17 @@
 //! `railkec kec-profile`: CSV with units and datums, the PNG, and a clear
 //! error for an unphysical transition length.
 
-use std::path::PathBuf;
+mod common;
 
-use assert_cmd::Command;
+use common::railkec;
 
 #[test]
 fn writes_csv_and_plot() {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("kec_profile_cli");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("kec_profile_cli");
     let (csv, png) = (dir.join("kec.csv"), dir.join("kec.png"));
     let _ = std::fs::remove_file(&csv);
     let _ = std::fs::remove_file(&png);
-    Command::cargo_bin("railkec")
-        .unwrap()
+    railkec()
         .args(["kec-profile", "--out"])
         .arg(&csv)
         .arg("--plot")
@@ -31,8 +29,7 @@ fn writes_csv_and_plot() {
 
 #[test]
 fn negative_transition_is_an_error() {
-    let out = Command::cargo_bin("railkec")
-        .unwrap()
+    let out = railkec()
         .args([
             "kec-profile",
             "--forbidden-transition-mm=-1",

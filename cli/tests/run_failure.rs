@@ -1,9 +1,11 @@
 //! A run that derails stops with a message saying when, where and why, exits
 //! non-zero, and still writes the outputs computed up to that time.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::railkec;
 
 #[test]
 fn derailment_keeps_partial_outputs() {
@@ -11,8 +13,7 @@ fn derailment_keeps_partial_outputs() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/bad-input/derailment_lift_off.toml");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("run_failure");
     let _ = std::fs::remove_dir_all(&out);
-    let res = Command::cargo_bin("railkec")
-        .unwrap()
+    let res = railkec()
         .args(["run", "--no-plots", "--out"])
         .arg(&out)
         .arg(&input)

@@ -5,9 +5,11 @@
 //! reason and the others still run; every problem of a bad sweep is listed
 //! before anything runs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::{railkec, validate};
 use predicates::prelude::*;
 
 fn dir(name: &str) -> PathBuf {
@@ -59,10 +61,6 @@ contact.method = ["kec"]
     )
     .unwrap();
     p
-}
-
-fn railkec() -> Command {
-    Command::cargo_bin("railkec").unwrap()
 }
 
 fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
@@ -373,25 +371,10 @@ nmae = "x"
 #[test]
 fn validate_with_two_jobs_writes_the_same_report() {
     let d = dir("validate_jobs");
-    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let report = |jobs: &str| -> String {
         let out = d.join(format!("jobs{jobs}"));
-        railkec()
-            .args([
-                "validate",
-                "--contact",
-                "kec,elastic-1",
-                "--wheelset-time",
-                "1.0",
-                "--bogie-time",
-                "0.5",
-                "--jobs",
-                jobs,
-            ])
-            .arg("--scenarios")
-            .arg(&scenarios)
-            .arg("--out")
-            .arg(&out)
+        validate("kec,elastic-1", "1.0", "0.5", &out)
+            .args(["--jobs", jobs])
             .assert()
             .success();
         read(&out.join("REPORT.md"))

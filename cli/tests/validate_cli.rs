@@ -2,30 +2,15 @@
 //! the report, its JSON twin and their sections are written, every check has
 //! a verdict, and the regularisation-sensitivity runs are recorded.
 
-use std::path::PathBuf;
+mod common;
 
-use assert_cmd::Command;
+use std::path::PathBuf;
 
 #[test]
 fn shortened_validation_writes_the_report_and_its_json() {
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("validate_cli");
     let _ = std::fs::remove_dir_all(&out);
-    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
-    Command::cargo_bin("railkec")
-        .unwrap()
-        .args([
-            "validate",
-            "--contact",
-            "kec",
-            "--wheelset-time",
-            "1.5",
-            "--bogie-time",
-            "1.0",
-        ])
-        .arg("--scenarios")
-        .arg(&scenarios)
-        .arg("--out")
-        .arg(&out)
+    common::validate("kec", "1.5", "1.0", &out)
         .assert()
         .success();
     let md = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
