@@ -155,6 +155,11 @@
 //! conditions of one zone and their Jacobian; this is what the paper's Table
 //! 5 counts as "contact constraints evaluations" for its elastic model.
 
+// One file per phase of a search, as the sections above: `scan` (coarse
+// scan, candidate zones), `refine` (Newton on the contact conditions),
+// `policy` (warm start, tracking, when to rescan), `persistence` (saddles,
+// effective depths); `zones` holds what a search returns. This file has the
+// settings, the counters and the entry points.
 mod persistence;
 mod policy;
 mod refine;
@@ -171,6 +176,7 @@ pub use persistence::{DepthTerm, EffectiveDepth, MAX_DEPTH_TERMS, Saddle};
 pub use zones::{ContactGeometry, SideZones, WheelsetZones};
 
 use policy::WarmStart;
+
 /// Most zones tracked per wheel.
 pub const MAX_ZONES: usize = 4;
 

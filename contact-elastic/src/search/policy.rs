@@ -9,6 +9,7 @@ use super::scan::Seed;
 use super::zones::{SideZones, is_duplicate};
 use super::{ContactSearch, MAX_ZONES, side_index};
 use crate::geometry::{PoseFrame, WheelsetPose3d};
+
 /// The warm-start state of a [`ContactSearch`]: everything a search reads
 /// from earlier searches (module docs, "Warm start and rescan policy").
 /// Small and `Copy`, so a read-only search

@@ -10,6 +10,7 @@ use super::zones::{SideZones, is_duplicate};
 use super::{ContactSearch, MAX_ZONES, side_index};
 use crate::ElasticError;
 use crate::geometry::{ElasticGeometry, PoseFrame, WheelsetPose3d};
+
 /// Vertical gap below which a steep scan interval is resampled, and
 /// normal-scaled gap below which a minimum of the latter is an extra seed, m.
 const STEEP_NEAR_GAP: f64 = 1e-3;

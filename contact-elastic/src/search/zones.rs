@@ -6,6 +6,7 @@ use wheel_rail::placement::Side;
 
 use super::MAX_ZONES;
 use super::persistence::{EffectiveDepth, Saddle};
+
 /// Geometry of one contact zone at its point of maximum interpenetration
 /// (or, for a separated zone, of closest approach). Track frame unless stated.
 #[derive(Debug, Clone, Copy, PartialEq)]
