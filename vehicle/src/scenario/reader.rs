@@ -377,6 +377,31 @@ impl<'d, 'i> Table<'d, 'i> {
             .map(|(_, v)| v)
     }
 
+    /// Reports the value `v` of `key` as not of the kind expected: "found
+    /// <what it is>, expected <expected>".
+    fn wrong_kind(&self, key: &str, v: &Spanned<DeValue<'i>>, expected: &str) {
+        self.wrong_kind_at(&self.field(key), v, expected);
+    }
+
+    /// As [`Self::wrong_kind`] for the value `v` at the field path `field`
+    /// (an item of an array).
+    fn wrong_kind_at(&self, field: &str, v: &Spanned<DeValue<'i>>, expected: &str) {
+        self.doc.report(
+            v.span(),
+            field,
+            format!("found {}, expected {expected}", describe(v.get_ref())),
+        );
+    }
+
+    /// Reports the required `key` as absent: "missing; expected <what>".
+    fn missing(&self, key: &str, what: &str) {
+        self.doc.report(
+            self.span.clone(),
+            &self.field(key),
+            format!("missing; expected {what}"),
+        );
+    }
+
     /// Dotted path of this table.
     pub fn path(&self) -> &str {
         &self.path
@@ -406,11 +431,7 @@ impl<'d, 'i> Table<'d, 'i> {
             _ => None,
         };
         if parsed.is_none() {
-            self.doc.report(
-                v.span(),
-                &self.field(key),
-                format!("found {}, expected a number", describe(v.get_ref())),
-            );
+            self.wrong_kind(key, v, "a number");
         }
         parsed
     }
@@ -437,11 +458,7 @@ impl<'d, 'i> Table<'d, 'i> {
     pub fn f64_req(&self, key: &'static str, what: &str, range: Range) -> f64 {
         match self.lookup(key) {
             None => {
-                self.doc.report(
-                    self.span.clone(),
-                    &self.field(key),
-                    format!("missing; expected {what}"),
-                );
+                self.missing(key, what);
                 f64::NAN
             }
             Some(_) => self.f64_or(key, f64::NAN, range),
@@ -478,12 +495,8 @@ impl<'d, 'i> Table<'d, 'i> {
                         }
                     }
                 }
-                other => {
-                    self.doc.report(
-                        v.span(),
-                        &self.field(key),
-                        format!("found {}, expected an integer", describe(other)),
-                    );
+                _ => {
+                    self.wrong_kind(key, v, "an integer");
                     default
                 }
             },
@@ -496,12 +509,8 @@ impl<'d, 'i> Table<'d, 'i> {
             None => default,
             Some(v) => match v.get_ref() {
                 DeValue::Boolean(b) => *b,
-                other => {
-                    self.doc.report(
-                        v.span(),
-                        &self.field(key),
-                        format!("found {}, expected true or false", describe(other)),
-                    );
+                _ => {
+                    self.wrong_kind(key, v, "true or false");
                     default
                 }
             },
@@ -513,12 +522,8 @@ impl<'d, 'i> Table<'d, 'i> {
         let v = self.lookup(key)?;
         match v.get_ref() {
             DeValue::String(s) => Some(s.to_string()),
-            other => {
-                self.doc.report(
-                    v.span(),
-                    &self.field(key),
-                    format!("found {}, expected a string", describe(other)),
-                );
+            _ => {
+                self.wrong_kind(key, v, "a string");
                 None
             }
         }
@@ -527,11 +532,7 @@ impl<'d, 'i> Table<'d, 'i> {
     /// A required string.
     pub fn str_req(&self, key: &'static str, what: &str) -> String {
         if self.lookup(key).is_none() {
-            self.doc.report(
-                self.span.clone(),
-                &self.field(key),
-                format!("missing; expected {what}"),
-            );
+            self.missing(key, what);
             return String::new();
         }
         self.str_opt(key).unwrap_or_default()
@@ -573,14 +574,7 @@ impl<'d, 'i> Table<'d, 'i> {
             return default;
         };
         let DeValue::Array(items) = v.get_ref() else {
-            self.doc.report(
-                v.span(),
-                &self.field(key),
-                format!(
-                    "found {}, expected an array of {N} numbers",
-                    describe(v.get_ref())
-                ),
-            );
+            self.wrong_kind(key, v, &format!("an array of {N} numbers"));
             return default;
         };
         if items.len() != N {
@@ -606,11 +600,7 @@ impl<'d, 'i> Table<'d, 'i> {
     /// A required array of `N` numbers.
     pub fn vec_req<const N: usize>(&self, key: &'static str, what: &str, range: Range) -> [f64; N] {
         if self.lookup(key).is_none() {
-            self.doc.report(
-                self.span.clone(),
-                &self.field(key),
-                format!("missing; expected {what}"),
-            );
+            self.missing(key, what);
             return [f64::NAN; N];
         }
         self.vec_or(key, [f64::NAN; N], range)
@@ -658,15 +648,8 @@ impl<'d, 'i> Table<'d, 'i> {
                 }
                 d
             }
-            other => {
-                self.doc.report(
-                    v.span(),
-                    &self.field(key),
-                    format!(
-                        "found {}, expected \"x\", \"y\", \"z\" or a unit vector [x, y, z]",
-                        describe(other)
-                    ),
-                );
+            _ => {
+                self.wrong_kind(key, v, "\"x\", \"y\", \"z\" or a unit vector [x, y, z]");
                 default
             }
         }
@@ -676,30 +659,18 @@ impl<'d, 'i> Table<'d, 'i> {
     /// checked against `range`.
     pub fn pairs_req(&self, key: &'static str, what: &str, range: Range) -> Vec<[f64; 2]> {
         let Some(v) = self.lookup(key) else {
-            self.doc.report(
-                self.span.clone(),
-                &self.field(key),
-                format!("missing; expected {what}"),
-            );
+            self.missing(key, what);
             return Vec::new();
         };
         let DeValue::Array(items) = v.get_ref() else {
-            self.doc.report(
-                v.span(),
-                &self.field(key),
-                format!("found {}, expected {what}", describe(v.get_ref())),
-            );
+            self.wrong_kind(key, v, what);
             return Vec::new();
         };
         let mut out = Vec::with_capacity(items.len());
         for (i, item) in items.iter().enumerate() {
             let field = format!("{}[{}]", self.field(key), i + 1);
             let DeValue::Array(pair) = item.get_ref() else {
-                self.doc.report(
-                    item.span(),
-                    &field,
-                    format!("found {}, expected a pair [a, b]", describe(item.get_ref())),
-                );
+                self.wrong_kind_at(&field, item, "a pair [a, b]");
                 continue;
             };
             if pair.len() != 2 {
@@ -735,12 +706,8 @@ impl<'d, 'i> Table<'d, 'i> {
                 span: v.span(),
                 used: RefCell::new(Vec::new()),
             }),
-            other => {
-                self.doc.report(
-                    v.span(),
-                    &self.field(key),
-                    format!("found {}, expected a table", describe(other)),
-                );
+            _ => {
+                self.wrong_kind(key, v, "a table");
                 None
             }
         }
@@ -763,25 +730,18 @@ impl<'d, 'i> Table<'d, 'i> {
                         span: item.span(),
                         used: RefCell::new(Vec::new()),
                     }),
-                    other => {
-                        self.doc.report(
-                            item.span(),
+                    _ => {
+                        self.wrong_kind_at(
                             &format!("{}[{}]", self.field(key), i + 1),
-                            format!("found {}, expected a table", describe(other)),
+                            item,
+                            "a table",
                         );
                         None
                     }
                 })
                 .collect(),
-            other => {
-                self.doc.report(
-                    v.span(),
-                    &self.field(key),
-                    format!(
-                        "found {}, expected an array of tables ([[{key}]])",
-                        describe(other)
-                    ),
-                );
+            _ => {
+                self.wrong_kind(key, v, &format!("an array of tables ([[{key}]])"));
                 Vec::new()
             }
         }
