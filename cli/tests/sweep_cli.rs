@@ -9,6 +9,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use assert_cmd::Command;
 use common::{railkec, validate};
 use predicates::prelude::*;
 
@@ -77,6 +78,16 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
     err
 }
 
+/// `railkec sweep merge` of the shard folders `shards` into `out`.
+fn merge(shards: &[&Path], out: impl AsRef<Path>) -> Command {
+    let mut c = railkec();
+    c.args(["sweep", "merge"])
+        .args(shards)
+        .arg("--out")
+        .arg(out.as_ref());
+    c
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -142,12 +153,7 @@ fn shards_merged_equal_one_unsharded_run() {
     both.sort();
     assert_eq!(both, na);
 
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg(&s2)
-        .arg("--out")
-        .arg(&merged)
+    merge(&[&s1, &s2], &merged)
         .assert()
         .success()
         .stdout(predicate::str::contains(
@@ -209,13 +215,7 @@ fn shards_merged_equal_one_unsharded_run() {
 
     // Merging the unsharded folder alone reproduces its files exactly:
     // the tables are built from the per-case records in both.
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&all)
-        .arg("--out")
-        .arg(&remerged)
-        .assert()
-        .success();
+    merge(&[&all], &remerged).assert().success();
     for f in ["sweep.csv", "sweep.json", "plan.json"] {
         assert_eq!(
             read(&all.join(f)),
@@ -283,11 +283,7 @@ fn merge_names_missing_cases_and_foreign_plans() {
     let file = sweep_file(&d);
     let s1 = d.join("s1");
     sweep(&file, &s1, &["--shard", "1/2", "--jobs", "1"]);
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg("--out")
-        .arg(d.join("m"))
+    merge(&[&s1], d.join("m"))
         .assert()
         .failure()
         .stderr(predicate::str::contains(
@@ -306,12 +302,7 @@ fn merge_names_missing_cases_and_foreign_plans() {
     .unwrap();
     let s2 = d.join("s2");
     sweep(&other, &s2, &["--shard", "2/2", "--jobs", "1"]);
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg(&s2)
-        .arg("--out")
-        .arg(d.join("m2"))
+    merge(&[&s1, &s2], d.join("m2"))
         .assert()
         .failure()
         .stderr(predicate::str::contains("another sweep's plan"));
