@@ -253,11 +253,49 @@ enum Part {
     Wheelset(Wheelset),
 }
 
+/// What bodies and wheelsets have alike: mass, kg; principal inertia, kg
+/// m^2; position ahead of the vehicle reference, m; initial lateral
+/// displacement, m, and yaw, rad.
+struct Rigid {
+    mass: f64,
+    inertia: [f64; 3],
+    x: f64,
+    y: f64,
+    yaw: f64,
+}
+
 impl Part {
     fn name(&self) -> &str {
         match self {
             Part::Rigid(b) => &b.name,
             Part::Wheelset(w) => &w.name,
+        }
+    }
+
+    /// "body" or "wheelset", for messages.
+    fn kind(&self) -> &'static str {
+        match self {
+            Part::Rigid(_) => "body",
+            Part::Wheelset(_) => "wheelset",
+        }
+    }
+
+    fn rigid(&self) -> Rigid {
+        match self {
+            Part::Rigid(b) => Rigid {
+                mass: b.mass,
+                inertia: b.inertia,
+                x: b.x,
+                y: b.y,
+                yaw: b.yaw,
+            },
+            Part::Wheelset(w) => Rigid {
+                mass: w.mass,
+                inertia: w.inertia,
+                x: w.x,
+                y: w.y,
+                yaw: w.yaw,
+            },
         }
     }
 }
@@ -457,18 +495,22 @@ impl VehicleBuilder {
                     message: "the name is used twice".into(),
                 });
             }
-            let (kind, mass, inertia, x, y, yaw) = match p {
-                Part::Rigid(b) => {
-                    first_invalid([(
-                        format!("body \"{name}\": height"),
-                        b.height,
-                        Valid::Positive,
-                        "a centre-of-mass height above the rail tops in m > 0",
-                    )])?;
-                    ("body", b.mass, b.inertia, b.x, b.y, b.yaw)
-                }
-                Part::Wheelset(w) => ("wheelset", w.mass, w.inertia, w.x, w.y, w.yaw),
-            };
+            if let Part::Rigid(b) = p {
+                first_invalid([(
+                    format!("body \"{name}\": height"),
+                    b.height,
+                    Valid::Positive,
+                    "a centre-of-mass height above the rail tops in m > 0",
+                )])?;
+            }
+            let kind = p.kind();
+            let Rigid {
+                mass,
+                inertia,
+                x,
+                y,
+                yaw,
+            } = p.rigid();
             let field = |f: &str| format!("{kind} \"{name}\": {f}");
             let moment = "a moment of inertia in kg m^2 > 0";
             first_invalid([
@@ -543,10 +585,14 @@ impl VehicleBuilder {
         let mut handles = Vec::with_capacity(self.parts.len());
         let mut bodies = Vec::with_capacity(self.parts.len());
         for (p, ws) in self.parts.iter().zip(&kec) {
-            let (name, mass, inertia, x, y0, yaw0) = match p {
-                Part::Rigid(b) => (&b.name, b.mass, b.inertia, b.x, b.y, b.yaw),
-                Part::Wheelset(w) => (&w.name, w.mass, w.inertia, w.x, w.y, w.yaw),
-            };
+            let name = p.name();
+            let Rigid {
+                mass,
+                inertia,
+                x,
+                y: y0,
+                yaw: yaw0,
+            } = p.rigid();
             let s0 = self.start_s + x;
             let (height, z0, roll0, pitch_rate) = match p {
                 Part::Rigid(b) => (b.height, b.height, 0.0, 0.0),
@@ -584,14 +630,14 @@ impl VehicleBuilder {
                 }
             };
             let h = b.add_body(
-                RigidBody::new(name.clone(), mass, inertia),
+                RigidBody::new(name, mass, inertia),
                 [s0, y0, z0, roll0, 0.0, yaw0],
                 [v, 0.0, 0.0, 0.0, pitch_rate, 0.0],
             );
             debug_assert_eq!(h.0, handles.len());
             handles.push(h);
             bodies.push(BodyInfo {
-                name: name.clone(),
+                name: name.to_string(),
                 handle: h,
                 nominal_z: height,
                 wheelset: matches!(p, Part::Wheelset(_)),
@@ -624,15 +670,11 @@ impl VehicleBuilder {
                 Drive::None => false,
             };
             if driven {
-                let x = match p {
-                    Part::Rigid(b) => b.x,
-                    Part::Wheelset(w) => w.x,
-                };
                 b.add_constraint(PrescribedCoordinate::new(
                     format!("{}.driving", p.name()),
                     *h,
                     Coord::S,
-                    self.start_s + x,
+                    self.start_s + p.rigid().x,
                     v,
                 ));
             }
