@@ -272,6 +272,7 @@ pub struct ContactSearch {
     counters: SearchCounters,
 }
 
+#[inline]
 fn side_index(side: Side) -> usize {
     match side {
         Side::Left => 0,

@@ -51,6 +51,7 @@ pub struct DepthTerm {
 impl DepthTerm {
     /// The raw depth of `z` (a zone, or the converged point of a saddle
     /// refinement) with weight 1.
+    #[inline]
     pub(super) fn of_zone(z: &ContactGeometry) -> Self {
         Self {
             weight: 1.0,
@@ -60,6 +61,7 @@ impl DepthTerm {
         }
     }
 
+    #[inline]
     fn scaled(&self, w: f64) -> Self {
         Self {
             weight: self.weight * w,
@@ -83,6 +85,7 @@ pub struct EffectiveDepth {
 }
 
 impl Default for EffectiveDepth {
+    #[inline]
     fn default() -> Self {
         let t = DepthTerm {
             weight: 0.0,
@@ -98,12 +101,14 @@ impl Default for EffectiveDepth {
 }
 
 impl EffectiveDepth {
+    #[inline]
     pub(super) fn of_zone(z: &ContactGeometry) -> Self {
         let mut e = Self::default();
         e.push(DepthTerm::of_zone(z));
         e
     }
 
+    #[inline]
     fn push(&mut self, t: DepthTerm) {
         if t.weight != 0.0 && self.len < MAX_DEPTH_TERMS {
             self.terms[self.len] = t;

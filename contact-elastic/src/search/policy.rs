@@ -34,6 +34,7 @@ impl ContactSearch {
         self.warm.n_seeds = [0; 2];
     }
 
+    #[inline]
     pub(super) fn needs_scan(&self, pose: &WheelsetPose3d) -> bool {
         let Some(p) = self.warm.scan_pose else {
             return true;

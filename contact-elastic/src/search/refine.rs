@@ -218,6 +218,7 @@ impl ContactSearch {
 }
 
 /// The zone's geometry at a converged point.
+#[inline]
 pub(super) fn finish(
     side: Side,
     frame: &PoseFrame,

@@ -50,6 +50,7 @@ pub(super) struct Seed {
 }
 
 impl Seed {
+    #[inline]
     pub(super) fn theta(&self) -> f64 {
         self.sin_t.atan2(self.cos_t)
     }

@@ -68,6 +68,7 @@ pub struct ContactGeometry {
 }
 
 impl Default for ContactGeometry {
+    #[inline]
     fn default() -> Self {
         Self {
             wheel_y: 0.0,
@@ -115,6 +116,7 @@ pub struct SideZones {
 
 impl SideZones {
     /// All tracked zones, touching or not.
+    #[inline]
     pub fn all(&self) -> &[ContactGeometry] {
         &self.zones[..self.len]
     }
@@ -145,21 +147,25 @@ impl SideZones {
     }
 
     /// The zones, mutable.
+    #[inline]
     pub(super) fn all_mut(&mut self) -> &mut [ContactGeometry] {
         &mut self.zones[..self.len]
     }
 
     /// Sorts the zones into their documented order, from the field side to
     /// the flange (decreasing `wheel_y`).
+    #[inline]
     pub(super) fn sort_field_to_flange(&mut self) {
         self.all_mut()
             .sort_by(|a, b| b.wheel_y.total_cmp(&a.wheel_y));
     }
 
+    #[inline]
     pub(super) fn clear(&mut self) {
         self.len = 0;
     }
 
+    #[inline]
     pub(super) fn push(&mut self, z: ContactGeometry) -> bool {
         if self.len == MAX_ZONES {
             return false;
@@ -181,6 +187,7 @@ pub struct WheelsetZones {
 
 impl WheelsetZones {
     /// Zones of one wheel.
+    #[inline]
     pub fn side(&self, side: Side) -> &SideZones {
         match side {
             Side::Left => &self.left,
@@ -188,6 +195,7 @@ impl WheelsetZones {
         }
     }
 
+    #[inline]
     pub(super) fn side_mut(&mut self, side: Side) -> &mut SideZones {
         match side {
             Side::Left => &mut self.left,
@@ -197,6 +205,7 @@ impl WheelsetZones {
 }
 
 /// Whether `zones` already has a zone at the surface parameters of `z`.
+#[inline]
 pub(super) fn is_duplicate(zones: &SideZones, z: &ContactGeometry) -> bool {
     zones
         .all()
