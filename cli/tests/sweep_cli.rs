@@ -5,9 +5,12 @@
 //! reason and the others still run; every problem of a bad sweep is listed
 //! before anything runs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
+use common::{railkec, validate};
 use predicates::prelude::*;
 
 fn dir(name: &str) -> PathBuf {
@@ -61,10 +64,6 @@ contact.method = ["kec"]
     p
 }
 
-fn railkec() -> Command {
-    Command::cargo_bin("railkec").unwrap()
-}
-
 fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
     let o = railkec()
         .arg("sweep")
@@ -77,6 +76,16 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert!(o.status.success(), "sweep failed: {err}");
     err
+}
+
+/// `railkec sweep merge` of the shard folders `shards` into `out`.
+fn merge(shards: &[&Path], out: impl AsRef<Path>) -> Command {
+    let mut c = railkec();
+    c.args(["sweep", "merge"])
+        .args(shards)
+        .arg("--out")
+        .arg(out.as_ref());
+    c
 }
 
 fn read(p: &Path) -> String {
@@ -144,12 +153,7 @@ fn shards_merged_equal_one_unsharded_run() {
     both.sort();
     assert_eq!(both, na);
 
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg(&s2)
-        .arg("--out")
-        .arg(&merged)
+    merge(&[&s1, &s2], &merged)
         .assert()
         .success()
         .stdout(predicate::str::contains(
@@ -211,13 +215,7 @@ fn shards_merged_equal_one_unsharded_run() {
 
     // Merging the unsharded folder alone reproduces its files exactly:
     // the tables are built from the per-case records in both.
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&all)
-        .arg("--out")
-        .arg(&remerged)
-        .assert()
-        .success();
+    merge(&[&all], &remerged).assert().success();
     for f in ["sweep.csv", "sweep.json", "plan.json"] {
         assert_eq!(
             read(&all.join(f)),
@@ -285,11 +283,7 @@ fn merge_names_missing_cases_and_foreign_plans() {
     let file = sweep_file(&d);
     let s1 = d.join("s1");
     sweep(&file, &s1, &["--shard", "1/2", "--jobs", "1"]);
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg("--out")
-        .arg(d.join("m"))
+    merge(&[&s1], d.join("m"))
         .assert()
         .failure()
         .stderr(predicate::str::contains(
@@ -308,12 +302,7 @@ fn merge_names_missing_cases_and_foreign_plans() {
     .unwrap();
     let s2 = d.join("s2");
     sweep(&other, &s2, &["--shard", "2/2", "--jobs", "1"]);
-    railkec()
-        .args(["sweep", "merge"])
-        .arg(&s1)
-        .arg(&s2)
-        .arg("--out")
-        .arg(d.join("m2"))
+    merge(&[&s1, &s2], d.join("m2"))
         .assert()
         .failure()
         .stderr(predicate::str::contains("another sweep's plan"));
@@ -373,25 +362,10 @@ nmae = "x"
 #[test]
 fn validate_with_two_jobs_writes_the_same_report() {
     let d = dir("validate_jobs");
-    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let report = |jobs: &str| -> String {
         let out = d.join(format!("jobs{jobs}"));
-        railkec()
-            .args([
-                "validate",
-                "--contact",
-                "kec,elastic-1",
-                "--wheelset-time",
-                "1.0",
-                "--bogie-time",
-                "0.5",
-                "--jobs",
-                jobs,
-            ])
-            .arg("--scenarios")
-            .arg(&scenarios)
-            .arg("--out")
-            .arg(&out)
+        validate("kec,elastic-1", "1.0", "0.5", &out)
+            .args(["--jobs", jobs])
             .assert()
             .success();
         read(&out.join("REPORT.md"))
