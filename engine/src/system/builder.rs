@@ -213,6 +213,7 @@ impl System {
                     eq_offset: 0,
                     m: mc,
                     rows: Vec::with_capacity(mc),
+                    jac_scatter: Vec::with_capacity(mc * nl),
                     q: vec![0.0; nl],
                     qd: vec![0.0; nl],
                     c: vec![0.0; mc],

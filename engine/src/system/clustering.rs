@@ -173,6 +173,15 @@ impl System {
                 }
             }
             cl.set_layout(m, m - n_unit, dep, formulation);
+            for &ci in &cl.cons {
+                let s = &mut self.slots[ci];
+                s.jac_scatter.clear();
+                for (l, &cj) in s.cluster_local.iter().enumerate() {
+                    for (a, &i) in s.rows.iter().enumerate() {
+                        s.jac_scatter.push((l * s.m + i, cj * m + s.eq_offset + a));
+                    }
+                }
+            }
         }
         self.state_coords = match formulation {
             Formulation::Partitioned => (0..n_q).filter(|&g| !is_dep[g]).collect(),

@@ -185,21 +185,26 @@ impl System {
         }
         lu_solve_in_place(&cl.mred, ni, &cl.pivr, &mut cl.red);
         // qddot = B qdd_i + c
-        for i in 0..n {
-            let mut s = cl.ctil[i];
-            for kk in 0..ni {
-                s += cl.b[i + kk * n] * cl.red[kk];
+        // Accumulated column by column in c (no longer needed), each row
+        // adding its terms in the order of the columns.
+        for (bc, &r) in cl.b.chunks_exact(n).zip(&cl.red) {
+            for (c, x) in cl.ctil.iter_mut().zip(bc) {
+                *c += x * r;
             }
-            self.qdd[cl.coords[i]] = s;
+        }
+        for (&g, &a) in cl.coords.iter().zip(&cl.ctil) {
+            self.qdd[g] = a;
         }
         if m > 0 {
-            // lambda: C_qD^T lambda = (Q - M qdd)_D, M qdd = MB qdd_i + Mc.
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                let mut mq = cl.mc[dj];
-                for kk in 0..ni {
-                    mq += cl.mb[dj + kk * n] * cl.red[kk];
+            // lambda: C_qD^T lambda = (Q - M qdd)_D, M qdd = MB qdd_i + Mc
+            // (accumulated in Mc like qdd above).
+            for (mbc, &r) in cl.mb.chunks_exact(n).zip(&cl.red) {
+                for (c, x) in cl.mc.iter_mut().zip(mbc) {
+                    *c += x * r;
                 }
-                cl.rhs[j] = cl.qv[dj] - mq;
+            }
+            for (rj, &dj) in cl.rhs.iter_mut().zip(&cl.dep) {
+                *rj = cl.qv[dj] - cl.mc[dj];
             }
             cl.solve_dependent_transpose();
             for &ci in &cl.cons {

@@ -167,12 +167,17 @@ impl System {
         if m == 0 {
             return;
         }
-        for i in 0..m {
-            let mut s = cl.rhs[i];
-            for &ij in &cl.ind {
-                s += cl.cq[i + ij * m] * self.qd[cl.coords[ij]];
+        // Column by column over C_qI: each row still adds its terms in the
+        // order of `ind`, over contiguous slices.
+        let rhs = &mut cl.rhs[..m];
+        for &ij in &cl.ind {
+            let v = self.qd[cl.coords[ij]];
+            for (r, c) in rhs.iter_mut().zip(&cl.cq[ij * m..ij * m + m]) {
+                *r += c * v;
             }
-            cl.rhs[i] = -s;
+        }
+        for r in rhs.iter_mut() {
+            *r = -*r;
         }
         cl.solve_dependent();
         for (j, &dj) in cl.dep.iter().enumerate() {
@@ -202,23 +207,8 @@ impl System {
             self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct });
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            let m = cl.m;
-            let ma = s.rows.len();
-            if ma == s.m {
-                // All rows active (`rows` is then 0..m): contiguous columns.
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, v) in dst.iter_mut().zip(src) {
-                        *d += v;
-                    }
-                }
-            } else {
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
-                        *d += src[i];
-                    }
-                }
+            for &(src, dst) in &s.jac_scatter {
+                cl.cq[dst] += s.jac[src];
             }
             if with_ct {
                 for (a, &i) in s.rows.iter().enumerate() {

@@ -19,6 +19,9 @@ pub(super) struct ConstraintSlot {
     pub(super) m: usize,
     /// Its active equations (all unless a unilateral row is released).
     pub(super) rows: Vec<usize>,
+    /// `(index in jac, index in the cluster's cq)` of every active Jacobian
+    /// entry, in `jac`'s column-major order (set with the cluster layout).
+    pub(super) jac_scatter: Vec<(usize, usize)>,
     pub(super) q: Vec<f64>,
     pub(super) qd: Vec<f64>,
     pub(super) c: Vec<f64>,
