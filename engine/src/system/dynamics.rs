@@ -115,98 +115,17 @@ impl System {
             return Ok(());
         }
         let cl = &mut self.clusters[k];
-        let (n, m, ni) = (cl.n, cl.m, cl.ni);
-        let nbc = cl.bodies.len();
-        // Q of the cluster.
-        cl.qv.fill(0.0);
-        for (p, &b) in cl.bodies.iter().enumerate() {
-            cl.qv[6 * p..6 * p + 6].copy_from_slice(self.gen_force[b].as_slice());
-        }
-        // B and c.
-        cl.b.fill(0.0);
-        cl.ctil.fill(0.0);
-        for (kk, &ik) in cl.ind.iter().enumerate() {
-            cl.b[ik + kk * n] = 1.0;
-        }
-        if m > 0 {
-            for kk in 0..ni {
-                let ik = cl.ind[kk];
-                for (r, v) in cl.rhs[..m].iter_mut().zip(&cl.cq[ik * m..ik * m + m]) {
-                    *r = -v;
-                }
-                cl.solve_dependent();
-                for (j, &dj) in cl.dep.iter().enumerate() {
-                    cl.b[dj + kk * n] = cl.rhs[j];
-                }
-            }
-            cl.rhs[..m].copy_from_slice(&cl.gamma);
-            cl.solve_dependent();
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                cl.ctil[dj] = cl.rhs[j];
-            }
-        }
-        // MB and Mc (M block-diagonal, zero on extras), with fixed-size 6x6 products.
-        cl.mb.fill(0.0);
-        cl.mc.fill(0.0);
-        for (p, &b) in cl.bodies.iter().enumerate() {
-            let mm = &self.gen_mass[b];
-            let o = 6 * p;
-            for kk in 0..ni {
-                let v = Vector6::from_column_slice(&cl.b[o + kk * n..o + kk * n + 6]);
-                cl.mb[o + kk * n..o + kk * n + 6].copy_from_slice((mm * v).as_slice());
-            }
-            if m > 0 {
-                let v = Vector6::from_column_slice(&cl.ctil[o..o + 6]);
-                cl.mc[o..o + 6].copy_from_slice((mm * v).as_slice());
-            }
-        }
-        let nbody_rows = 6 * nbc;
-        // Reduced system.
-        for c2 in 0..ni {
-            let mbc = &cl.mb[c2 * n..c2 * n + nbody_rows];
-            for r2 in 0..ni {
-                let bc = &cl.b[r2 * n..r2 * n + nbody_rows];
-                cl.mred[r2 + c2 * ni] = bc.iter().zip(mbc).map(|(x, y)| x * y).sum();
-            }
-            let bc = &cl.b[c2 * n..c2 * n + nbody_rows];
-            cl.red[c2] = bc
-                .iter()
-                .zip(&cl.qv[..nbody_rows])
-                .zip(&cl.mc[..nbody_rows])
-                .map(|((x, q), mc)| x * (q - mc))
-                .sum();
-        }
-        if lu_factor_in_place(&mut cl.mred, ni, &mut cl.pivr).is_err() {
+        if !cl.reduced_accelerations(&self.gen_force, &self.gen_mass) {
             return Err(EngineError::Singular {
                 time: t,
                 constraint: cluster_name(&self.constraints, &self.bodies, cl),
                 what: "reduced mass matrix".into(),
             });
         }
-        lu_solve_in_place(&cl.mred, ni, &cl.pivr, &mut cl.red);
-        // qddot = B qdd_i + c
-        // Accumulated column by column in c (no longer needed), each row
-        // adding its terms in the order of the columns.
-        for (bc, &r) in cl.b.chunks_exact(n).zip(&cl.red) {
-            for (c, x) in cl.ctil.iter_mut().zip(bc) {
-                *c += x * r;
-            }
-        }
         for (&g, &a) in cl.coords.iter().zip(&cl.ctil) {
             self.qdd[g] = a;
         }
-        if m > 0 {
-            // lambda: C_qD^T lambda = (Q - M qdd)_D, M qdd = MB qdd_i + Mc
-            // (accumulated in Mc like qdd above).
-            for (mbc, &r) in cl.mb.chunks_exact(n).zip(&cl.red) {
-                for (c, x) in cl.mc.iter_mut().zip(mbc) {
-                    *c += x * r;
-                }
-            }
-            for (rj, &dj) in cl.rhs.iter_mut().zip(&cl.dep) {
-                *rj = cl.qv[dj] - cl.mc[dj];
-            }
-            cl.solve_dependent_transpose();
+        if cl.m > 0 {
             for &ci in &cl.cons {
                 let s = &self.slots[ci];
                 let o = self.reaction_offsets[ci];

@@ -167,19 +167,7 @@ impl System {
         if m == 0 {
             return;
         }
-        // Column by column over C_qI: each row still adds its terms in the
-        // order of `ind`, over contiguous slices.
-        let rhs = &mut cl.rhs[..m];
-        for &ij in &cl.ind {
-            let v = self.qd[cl.coords[ij]];
-            for (r, c) in rhs.iter_mut().zip(&cl.cq[ij * m..ij * m + m]) {
-                *r += c * v;
-            }
-        }
-        for r in rhs.iter_mut() {
-            *r = -*r;
-        }
-        cl.solve_dependent();
+        cl.dependent_velocities(&self.qd);
         for (j, &dj) in cl.dep.iter().enumerate() {
             self.qd[cl.coords[dj]] = cl.rhs[j];
         }

@@ -4,8 +4,96 @@
 
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
 
+use nalgebra::{Matrix6, Vector6};
+
 use super::Formulation;
 use crate::constraint::ConstraintScratch;
+
+/// Sizes of a cluster's dense kernels: `n` coordinates (`nb` of them body
+/// coordinates), `m` equations of which the first `mr` are factored (the
+/// rest unit rows), `ni = n - m` independent coordinates. [`Fixed`] gives
+/// them as constants for the common cluster shapes, so that the compiler
+/// unrolls the small loops and drops their bounds checks; [`Dyn`] holds
+/// them at run time. The kernels do the same arithmetic in the same order
+/// with either, so the results are bit-identical.
+pub(super) trait Dims: Copy {
+    fn n(self) -> usize;
+    fn m(self) -> usize;
+    fn mr(self) -> usize;
+    fn nb(self) -> usize;
+    #[inline(always)]
+    fn ni(self) -> usize {
+        self.n() - self.m()
+    }
+}
+
+/// Cluster sizes known at compile time (see [`Dims`]).
+#[derive(Clone, Copy)]
+pub(super) struct Fixed<const N: usize, const M: usize, const MR: usize, const NB: usize>;
+
+impl<const N: usize, const M: usize, const MR: usize, const NB: usize> Dims
+    for Fixed<N, M, MR, NB>
+{
+    #[inline(always)]
+    fn n(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        M
+    }
+    #[inline(always)]
+    fn mr(self) -> usize {
+        MR
+    }
+    #[inline(always)]
+    fn nb(self) -> usize {
+        NB
+    }
+}
+
+/// Cluster sizes known at run time (see [`Dims`]).
+#[derive(Clone, Copy)]
+pub(super) struct Dyn {
+    n: usize,
+    m: usize,
+    mr: usize,
+    nb: usize,
+}
+
+impl Dims for Dyn {
+    #[inline(always)]
+    fn n(self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        self.m
+    }
+    #[inline(always)]
+    fn mr(self) -> usize {
+        self.mr
+    }
+    #[inline(always)]
+    fn nb(self) -> usize {
+        self.nb
+    }
+}
+
+/// Calls `$cl.$kernel($d, args...)` with the cluster's sizes as [`Fixed`]
+/// constants for the shapes listed (a wheelset with its KEC constraint,
+/// two inertia-free extras, with and without a driving row), as [`Dyn`]
+/// otherwise.
+macro_rules! with_dims {
+    ($cl:expr, $kernel:ident ( $($arg:expr),* )) => {{
+        let cl = $cl;
+        match (cl.n, cl.m, cl.mr, 6 * cl.bodies.len()) {
+            (8, 5, 4, 6) => cl.$kernel(Fixed::<8, 5, 4, 6> $(, $arg)*),
+            (8, 4, 4, 6) => cl.$kernel(Fixed::<8, 4, 4, 6> $(, $arg)*),
+            (n, m, mr, nb) => cl.$kernel(Dyn { n, m, mr, nb } $(, $arg)*),
+        }
+    }};
+}
 
 /// Per-constraint maps and buffers.
 pub(super) struct ConstraintSlot {
@@ -173,33 +261,185 @@ impl Cluster {
     /// dependent-indexed `x`): `x_u = r_u`, `A x_a = r_a - B x_u`.
     #[inline]
     pub(super) fn solve_dependent(&mut self) {
-        let (m, mr) = (self.m, self.mr);
+        with_dims!(self, solve_dependent_in())
+    }
+
+    #[inline(always)]
+    fn solve_dependent_in<D: Dims>(&mut self, d: D) {
+        let (m, mr) = (d.m(), d.mr());
         if mr == 0 {
             return;
         }
         let (head, tail) = self.rhs[..m].split_at_mut(mr);
-        for (col, &xu) in self.coupling.chunks_exact(mr).zip(tail.iter()) {
+        for (col, &xu) in self.coupling[..mr * (m - mr)]
+            .chunks_exact(mr)
+            .zip(tail.iter())
+        {
             for (r, c) in head.iter_mut().zip(col) {
                 *r -= c * xu;
             }
         }
-        lu_solve_in_place(&self.lu, mr, &self.piv, head);
+        lu_solve_in_place(&self.lu[..mr * mr], mr, &self.piv[..mr], head);
     }
 
     /// Solves `C_qD^T y = r` in place on `rhs[..m]`: `A^T y_a = r_a`,
     /// `y_u = r_u - B^T y_a`.
-    #[inline]
-    pub(super) fn solve_dependent_transpose(&mut self) {
-        let (m, mr) = (self.m, self.mr);
+    #[inline(always)]
+    fn solve_dependent_transpose_in<D: Dims>(&mut self, d: D) {
+        let (m, mr) = (d.m(), d.mr());
         if mr == 0 {
             return;
         }
         let (head, tail) = self.rhs[..m].split_at_mut(mr);
-        lu_solve_transpose_in_place(&self.lu, mr, &self.piv, head);
-        for (col, yu) in self.coupling.chunks_exact(mr).zip(tail.iter_mut()) {
+        lu_solve_transpose_in_place(&self.lu[..mr * mr], mr, &self.piv[..mr], head);
+        for (col, yu) in self.coupling[..mr * (m - mr)]
+            .chunks_exact(mr)
+            .zip(tail.iter_mut())
+        {
             let s: f64 = col.iter().zip(head.iter()).map(|(c, y)| c * y).sum();
             *yu -= s;
         }
+    }
+
+    /// Dependent velocities `C_qD qdot_D = -(C_t + C_qI qdot_I)` in place
+    /// on `rhs[..m]` (which holds `C_t`), with the full velocities `qd`.
+    pub(super) fn dependent_velocities(&mut self, qd: &[f64]) {
+        with_dims!(self, dependent_velocities_in(qd))
+    }
+
+    fn dependent_velocities_in<D: Dims>(&mut self, d: D, qd: &[f64]) {
+        let (m, ni) = (d.m(), d.ni());
+        // Column by column over C_qI: each row still adds its terms in the
+        // order of `ind`, over contiguous slices.
+        let rhs = &mut self.rhs[..m];
+        for &ij in &self.ind[..ni] {
+            let v = qd[self.coords[ij]];
+            for (r, c) in rhs.iter_mut().zip(&self.cq[ij * m..ij * m + m]) {
+                *r += c * v;
+            }
+        }
+        for r in rhs.iter_mut() {
+            *r = -*r;
+        }
+        self.solve_dependent_in(d);
+    }
+
+    /// The partitioned form's accelerations (module docs of `system`, step
+    /// 3) from the bodies' generalised forces and masses and the cluster's
+    /// `C_q`, `gamma` and `C_qD` factorisation: leaves `qddot` (cluster
+    /// order) in `ctil` and, with equations, the multipliers (equation
+    /// order) in `rhs[..m]`. `false` on a singular reduced mass matrix.
+    pub(super) fn reduced_accelerations(
+        &mut self,
+        gen_force: &[Vector6<f64>],
+        gen_mass: &[Matrix6<f64>],
+    ) -> bool {
+        with_dims!(self, reduced_accelerations_in(gen_force, gen_mass))
+    }
+
+    fn reduced_accelerations_in<D: Dims>(
+        &mut self,
+        d: D,
+        gen_force: &[Vector6<f64>],
+        gen_mass: &[Matrix6<f64>],
+    ) -> bool {
+        let (n, m, ni, nb) = (d.n(), d.m(), d.ni(), d.nb());
+        // Q of the cluster.
+        let qv = &mut self.qv[..n];
+        qv.fill(0.0);
+        for (dst, &b) in qv[..nb].chunks_exact_mut(6).zip(&self.bodies) {
+            dst.copy_from_slice(gen_force[b].as_slice());
+        }
+        // B and c.
+        let b = &mut self.b[..n * ni];
+        b.fill(0.0);
+        self.ctil[..n].fill(0.0);
+        for (bc, &ik) in b.chunks_exact_mut(n).zip(&self.ind[..ni]) {
+            bc[ik] = 1.0;
+        }
+        if m > 0 {
+            for kk in 0..ni {
+                let ik = self.ind[kk];
+                for (r, v) in self.rhs[..m].iter_mut().zip(&self.cq[ik * m..ik * m + m]) {
+                    *r = -v;
+                }
+                self.solve_dependent_in(d);
+                let bc = &mut self.b[kk * n..kk * n + n];
+                for (&dj, &x) in self.dep[..m].iter().zip(&self.rhs[..m]) {
+                    bc[dj] = x;
+                }
+            }
+            self.rhs[..m].copy_from_slice(&self.gamma[..m]);
+            self.solve_dependent_in(d);
+            let ctil = &mut self.ctil[..n];
+            for (&dj, &x) in self.dep[..m].iter().zip(&self.rhs[..m]) {
+                ctil[dj] = x;
+            }
+        }
+        // MB and Mc (M block-diagonal, zero on extras), with fixed-size 6x6 products.
+        let (b, mb, mc, ctil) = (
+            &self.b[..n * ni],
+            &mut self.mb[..n * ni],
+            &mut self.mc[..n],
+            &self.ctil[..n],
+        );
+        mb.fill(0.0);
+        mc.fill(0.0);
+        for (p, &bi) in self.bodies.iter().enumerate() {
+            let mm = &gen_mass[bi];
+            let o = 6 * p;
+            for (bc, mbc) in b.chunks_exact(n).zip(mb.chunks_exact_mut(n)) {
+                let v = Vector6::from_column_slice(&bc[o..o + 6]);
+                mbc[o..o + 6].copy_from_slice((mm * v).as_slice());
+            }
+            if m > 0 {
+                let v = Vector6::from_column_slice(&ctil[o..o + 6]);
+                mc[o..o + 6].copy_from_slice((mm * v).as_slice());
+            }
+        }
+        // Reduced system.
+        let (mred, red) = (&mut self.mred[..ni * ni], &mut self.red[..ni]);
+        for ((mbc, bc2), (mredc, rc)) in mb
+            .chunks_exact(n)
+            .zip(b.chunks_exact(n))
+            .zip(mred.chunks_exact_mut(ni).zip(red.iter_mut()))
+        {
+            for (x, bc) in mredc.iter_mut().zip(b.chunks_exact(n)) {
+                *x = bc[..nb].iter().zip(&mbc[..nb]).map(|(x, y)| x * y).sum();
+            }
+            *rc = bc2[..nb]
+                .iter()
+                .zip(&self.qv[..nb])
+                .zip(&mc[..nb])
+                .map(|((x, q), mc)| x * (q - mc))
+                .sum();
+        }
+        if lu_factor_in_place(mred, ni, &mut self.pivr[..ni]).is_err() {
+            return false;
+        }
+        lu_solve_in_place(mred, ni, &self.pivr[..ni], red);
+        // qddot = B qdd_i + c, accumulated column by column in c (no longer
+        // needed), each row adding its terms in the order of the columns.
+        let ctil = &mut self.ctil[..n];
+        for (bc, &r) in b.chunks_exact(n).zip(red.iter()) {
+            for (c, x) in ctil.iter_mut().zip(bc) {
+                *c += x * r;
+            }
+        }
+        if m > 0 {
+            // lambda: C_qD^T lambda = (Q - M qdd)_D, M qdd = MB qdd_i + Mc
+            // (accumulated in Mc like qdd above).
+            for (mbc, &r) in mb.chunks_exact(n).zip(red.iter()) {
+                for (c, x) in mc.iter_mut().zip(mbc) {
+                    *c += x * r;
+                }
+            }
+            for (rj, &dj) in self.rhs[..m].iter_mut().zip(&self.dep[..m]) {
+                *rj = self.qv[dj] - mc[dj];
+            }
+            self.solve_dependent_transpose_in(d);
+        }
+        true
     }
 }
 
