@@ -151,7 +151,7 @@ impl System {
         t: f64,
     ) -> Result<(), EngineError> {
         if self.clusters[k].m > 0 {
-            self.assemble_jacobian(k, t, false);
+            self.assemble_jacobian(k, t, false, false);
             self.cluster_gamma(k, t);
         }
         let cl = &mut self.clusters[k];

@@ -30,12 +30,21 @@ impl System {
     }
 
     /// Gathers constraint `ci`'s coordinates and velocities into its slot
-    /// and evaluates `what` there at time `t` (all its rows, active or not).
+    /// (unless `gathered`: the slot already holds the current ones) and
+    /// evaluates `what` there at time `t` (all its rows, active or not).
     /// Inlined: `what` is a constant at every call, so each caller keeps
     /// only its own branch.
     #[inline(always)]
-    pub(super) fn evaluate_constraint(&mut self, ci: usize, t: f64, what: ConstraintEval) {
-        self.gather_constraint(ci);
+    pub(super) fn evaluate_constraint(
+        &mut self,
+        ci: usize,
+        t: f64,
+        what: ConstraintEval,
+        gathered: bool,
+    ) {
+        if !gathered {
+            self.gather_constraint(ci);
+        }
         let s = &mut self.slots[ci];
         let ctx = ConstraintContext {
             t,
@@ -61,7 +70,7 @@ impl System {
         let mut worst = (0.0f64, usize::MAX);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Residual);
+            self.evaluate_constraint(ci, t, ConstraintEval::Residual, false);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             for (a, &i) in s.rows.iter().enumerate() {
@@ -79,14 +88,16 @@ impl System {
         worst
     }
 
-    /// Assembles `C_q` (and optionally `C_t`) of cluster `k` and factors `C_qD`.
+    /// Assembles `C_q` (and optionally `C_t`) of cluster `k` and factors
+    /// `C_qD`; called right after [`Self::cluster_residual`] at the same
+    /// state, whose gathered coordinates and velocities it reuses.
     pub(super) fn cluster_jacobian(
         &mut self,
         k: usize,
         t: f64,
         with_ct: bool,
     ) -> Result<(), EngineError> {
-        self.assemble_jacobian(k, t, with_ct);
+        self.assemble_jacobian(k, t, with_ct, true);
         if self.clusters[k].factor_dependent().is_err() {
             let cl = &self.clusters[k];
             let name = self.constraints[cl.cons[0]].name().to_string();
@@ -176,7 +187,7 @@ impl System {
     pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Gamma);
+            self.evaluate_constraint(ci, t, ConstraintEval::Gamma, false);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             for (a, &i) in s.rows.iter().enumerate() {
@@ -187,12 +198,13 @@ impl System {
 
     /// Assembles `C_q` of cluster `k` into its `cq` without factoring (the
     /// active rows of its constraints), and with `with_ct` `C_t` into its
-    /// `rhs`.
-    pub(super) fn assemble_jacobian(&mut self, k: usize, t: f64, with_ct: bool) {
+    /// `rhs`; with `gathered` the constraints' slots already hold the
+    /// current coordinates and velocities.
+    pub(super) fn assemble_jacobian(&mut self, k: usize, t: f64, with_ct: bool, gathered: bool) {
         self.clusters[k].cq.fill(0.0);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct });
+            self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct }, gathered);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             for &(src, dst) in &s.jac_scatter {

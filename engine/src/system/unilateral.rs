@@ -139,7 +139,7 @@ impl System {
     /// Evaluates constraint `ci`'s full residual (active or not) at the
     /// current coordinates into its slot.
     fn constraint_residual_now(&mut self, ci: usize) {
-        self.evaluate_constraint(ci, self.last_t, ConstraintEval::Residual);
+        self.evaluate_constraint(ci, self.last_t, ConstraintEval::Residual, false);
     }
 
     /// The switch indicator of unilateral row `u` at the last evaluation:
@@ -248,7 +248,12 @@ impl System {
     /// Rate of constraint `ci`'s row `row`, `(C_q qdot + C_t)_row`, at the
     /// current coordinates and velocities.
     fn row_rate(&mut self, ci: usize, row: usize) -> f64 {
-        self.evaluate_constraint(ci, self.last_t, ConstraintEval::Jacobian { with_ct: true });
+        self.evaluate_constraint(
+            ci,
+            self.last_t,
+            ConstraintEval::Jacobian { with_ct: true },
+            false,
+        );
         let s = &self.slots[ci];
         let m = s.m;
         let mut v = s.ct[row];

@@ -242,19 +242,28 @@ impl Cluster {
     /// failing pivot on a singular `A`.
     #[inline]
     pub(super) fn factor_dependent(&mut self) -> Result<(), usize> {
-        let (m, mr) = (self.m, self.mr);
+        with_dims!(self, factor_dependent_in())
+    }
+
+    #[inline(always)]
+    fn factor_dependent_in<D: Dims>(&mut self, d: D) -> Result<(), usize> {
+        let (m, mr) = (d.m(), d.mr());
         if mr == 0 {
             // Unit rows only: C_qD = I.
             return Ok(());
         }
-        let (lu, coupling, cq) = (&mut self.lu, &mut self.coupling, &self.cq);
+        let (lu, coupling, cq) = (
+            &mut self.lu[..mr * mr],
+            &mut self.coupling[..mr * (m - mr)],
+            &self.cq,
+        );
         for (dst, &dj) in lu.chunks_exact_mut(mr).zip(&self.dep[..mr]) {
             dst.copy_from_slice(&cq[dj * m..dj * m + mr]);
         }
-        for (dst, &dj) in coupling.chunks_exact_mut(mr).zip(&self.dep[mr..]) {
+        for (dst, &dj) in coupling.chunks_exact_mut(mr).zip(&self.dep[mr..m]) {
             dst.copy_from_slice(&cq[dj * m..dj * m + mr]);
         }
-        lu_factor_in_place(lu, mr, &mut self.piv)
+        lu_factor_in_place(lu, mr, &mut self.piv[..mr])
     }
 
     /// Solves `C_qD x = r` in place on `rhs[..m]` (equation-indexed `r`,
