@@ -205,8 +205,16 @@ impl BodyKinematics {
     /// [`Self::update`] with a given centreline state `tp` at `q[0]` (e.g. a
     /// one-sided limit at a track joint).
     pub fn update_with_point(&mut self, tp: TrackPoint, q: &[f64], qd: &[f64]) {
-        // Every trigonometric value once.
-        let tr = Trig::new(&tp, q);
+        // Every trigonometric value once; the track's heading and cant
+        // repeat from one update to the next on tangents and constant-cant
+        // curves, and their sines and cosines are entries of the last
+        // track rotation (exactly the values `sin_cos` gave then).
+        let at0 = &self.track_rotation;
+        let hc = (tp.heading.to_bits() == self.track.heading.to_bits())
+            .then(|| (at0[(1, 0)], at0[(0, 0)]));
+        let fc =
+            (tp.cant.to_bits() == self.track.cant.to_bits()).then(|| (at0[(2, 1)], at0[(2, 2)]));
+        let tr = Trig::with_track(&tp, q, hc, fc);
         let (sh, ch, sf, cf) = (tr.sh, tr.ch, tr.sf, tr.cf);
         let at = Matrix3::new(ch, -sh * cf, sh * sf, sh, ch * cf, -ch * sf, 0.0, sf, cf);
         let w_t = Vector3::new(tp.cant_rate, tp.curvature * sf, tp.curvature * cf);
@@ -312,8 +320,19 @@ struct Trig {
 
 impl Trig {
     fn new(tp: &TrackPoint, q: &[f64]) -> Self {
-        let (sh, ch) = tp.heading.sin_cos();
-        let (sf, cf) = tp.cant.sin_cos();
+        Self::with_track(tp, q, None, None)
+    }
+
+    /// With the heading's and the cant's `(sin, cos)` when known.
+    #[inline(always)]
+    fn with_track(
+        tp: &TrackPoint,
+        q: &[f64],
+        heading: Option<(f64, f64)>,
+        cant: Option<(f64, f64)>,
+    ) -> Self {
+        let (sh, ch) = heading.unwrap_or_else(|| tp.heading.sin_cos());
+        let (sf, cf) = cant.unwrap_or_else(|| tp.cant.sin_cos());
         let (sr, cr) = q[3].sin_cos();
         let (sp, cp) = q[4].sin_cos();
         let (sy, cy) = q[5].sin_cos();
