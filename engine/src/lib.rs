@@ -71,7 +71,7 @@ pub use sim::{
 };
 pub use suspension::{
     Anchor, AntiRollBar, Attachment, BumpStop, BumpStopSides, BushingParameters, ForceTable,
-    FrameTerms, GeneralBushing, SeriesSpringDamper, TractionLink,
+    FrameTerms, GeneralBushing, Rod, SeriesSpringDamper, TractionLink,
 };
 pub use system::{
     EngineStats, Formulation, GAP_TOLERANCE, System, SystemBuilder, SystemOptions, UnilateralEvent,

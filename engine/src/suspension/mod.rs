@@ -212,6 +212,59 @@ impl Attachment {
     }
 }
 
+/// The two ends of a rod with ball joints at both (a [`TractionLink`] or a
+/// [`SeriesSpringDamper`]): the element's name, the bodies it couples and
+/// its line of action.
+#[derive(Debug, Clone)]
+pub struct Rod {
+    name: String,
+    bodies: Vec<BodyHandle>,
+    /// First end.
+    pub end1: Attachment,
+    /// Second end.
+    pub end2: Attachment,
+}
+
+impl Rod {
+    /// The rod of element `name` from `end1` to `end2`.
+    pub fn new(name: impl Into<String>, end1: Attachment, end2: Attachment) -> Self {
+        Self {
+            name: name.into(),
+            bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
+            end1,
+            end2,
+        }
+    }
+
+    /// The element's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The bodies the ends are on.
+    pub fn bodies(&self) -> &[BodyHandle] {
+        &self.bodies
+    }
+
+    /// The line between the ends at the context's state (see [`RodLine::new`]).
+    pub(crate) fn line(&self, ctx: &ForceContext) -> Result<RodLine, EngineError> {
+        RodLine::new(&self.name, ctx, &self.end1, &self.end2)
+    }
+
+    /// Applies the tension `f` (N) along `line`: `f e` at end 1, `-f e` at end 2.
+    pub(crate) fn apply_tension(
+        &self,
+        line: &RodLine,
+        out: &mut BodyWrenches,
+        ctx: &ForceContext,
+        f: f64,
+    ) {
+        let fv = line.unit * f;
+        apply_force(out, ctx, &self.end1.anchor, &line.arms[0], &fv);
+        apply_force(out, ctx, &self.end2.anchor, &line.arms[1], &(-fv));
+    }
+}
+
 /// The line of action of a rod between two attachments (ball joints at both
 /// ends) at one evaluation.
 #[derive(Debug, Clone, Copy)]
@@ -256,20 +309,6 @@ impl RodLine {
             rate: unit.dot(&(s2.velocity - s1.velocity)),
             arms: [s1.arm, s2.arm],
         })
-    }
-
-    /// Applies the tension `f` (N): `f e` at end 1, `-f e` at end 2.
-    pub(crate) fn apply_tension(
-        &self,
-        out: &mut BodyWrenches,
-        ctx: &ForceContext,
-        end1: &Attachment,
-        end2: &Attachment,
-        f: f64,
-    ) {
-        let fv = self.unit * f;
-        apply_force(out, ctx, &end1.anchor, &self.arms[0], &fv);
-        apply_force(out, ctx, &end2.anchor, &self.arms[1], &(-fv));
     }
 }
 

@@ -1,6 +1,6 @@
 //! The series spring-damper (Maxwell element).
 
-use super::{Attachment, RodLine, coupled_bodies, positive};
+use super::{Attachment, Rod, RodLine, positive};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -20,12 +20,8 @@ use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
 /// c v (1 - exp(-k t / c))`, the Maxwell response.
 #[derive(Debug, Clone)]
 pub struct SeriesSpringDamper {
-    name: String,
-    bodies: Vec<BodyHandle>,
-    /// First end.
-    pub end1: Attachment,
-    /// Second end.
-    pub end2: Attachment,
+    /// The rod's ends.
+    pub rod: Rod,
     /// Series stiffness k, N/m (> 0).
     pub stiffness: f64,
     /// Damping c, N s/m (> 0).
@@ -41,14 +37,11 @@ impl SeriesSpringDamper {
         stiffness: f64,
         damping: f64,
     ) -> Result<Self, EngineError> {
-        let name = name.into();
-        positive(&name, "stiffness", stiffness, "")?;
-        positive(&name, "damping", damping, "")?;
+        let rod = Rod::new(name, end1, end2);
+        positive(rod.name(), "stiffness", stiffness, "")?;
+        positive(rod.name(), "damping", damping, "")?;
         Ok(Self {
-            bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
-            name,
-            end1,
-            end2,
+            rod,
             stiffness,
             damping,
         })
@@ -56,17 +49,17 @@ impl SeriesSpringDamper {
 
     /// The tension `F = k (L - lambda)` (N) and the line.
     fn evaluate(&self, ctx: &ForceContext, lambda: f64) -> Result<(f64, RodLine), EngineError> {
-        let line = RodLine::new(&self.name, ctx, &self.end1, &self.end2)?;
+        let line = self.rod.line(ctx)?;
         Ok((self.stiffness * (line.length - lambda), line))
     }
 }
 
 impl ForceElement for SeriesSpringDamper {
     fn name(&self) -> &str {
-        &self.name
+        self.rod.name()
     }
     fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
+        self.rod.bodies()
     }
     fn num_states(&self) -> usize {
         1
@@ -75,7 +68,7 @@ impl ForceElement for SeriesSpringDamper {
         vec![OutputName::new("relaxed_length", "m")]
     }
     fn initial_states_in_place(&self, ctx: &ForceContext, states: &mut [f64]) {
-        let d = self.end2.state(ctx).position - self.end1.state(ctx).position;
+        let d = self.rod.end2.state(ctx).position - self.rod.end1.state(ctx).position;
         states[0] = d.norm();
     }
     fn add_forces_in_place(
@@ -84,7 +77,7 @@ impl ForceElement for SeriesSpringDamper {
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
         let (f, line) = self.evaluate(ctx, ctx.states()[0])?;
-        line.apply_tension(out, ctx, &self.end1, &self.end2, f);
+        self.rod.apply_tension(&line, out, ctx, f);
         out.state_rates_mut()[0] = f / self.damping;
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! The traction link: a rod with ball joints at both ends.
 
-use super::{Attachment, RodLine, coupled_bodies, non_negative, positive};
+use super::{Attachment, Rod, RodLine, non_negative, positive};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
 use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
@@ -12,12 +12,8 @@ use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
 /// energy `1/2 k (L - L0)^2`, damping power `-c Ldot^2`.
 #[derive(Debug, Clone)]
 pub struct TractionLink {
-    name: String,
-    bodies: Vec<BodyHandle>,
-    /// First end.
-    pub end1: Attachment,
-    /// Second end.
-    pub end2: Attachment,
+    /// The rod's ends.
+    pub rod: Rod,
     /// Axial stiffness, N/m.
     pub stiffness: f64,
     /// Axial damping, N s/m.
@@ -36,15 +32,12 @@ impl TractionLink {
         damping: f64,
         free_length: f64,
     ) -> Result<Self, EngineError> {
-        let name = name.into();
-        non_negative(&name, "stiffness", stiffness)?;
-        non_negative(&name, "damping", damping)?;
-        positive(&name, "free length", free_length, "m")?;
+        let rod = Rod::new(name, end1, end2);
+        non_negative(rod.name(), "stiffness", stiffness)?;
+        non_negative(rod.name(), "damping", damping)?;
+        positive(rod.name(), "free length", free_length, "m")?;
         Ok(Self {
-            bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
-            name,
-            end1,
-            end2,
+            rod,
             stiffness,
             damping,
             free_length,
@@ -53,7 +46,7 @@ impl TractionLink {
 
     /// The tension `F = k (L - L0) + c Ldot` (N) and the line.
     fn evaluate(&self, ctx: &ForceContext) -> Result<(f64, RodLine), EngineError> {
-        let line = RodLine::new(&self.name, ctx, &self.end1, &self.end2)?;
+        let line = self.rod.line(ctx)?;
         let f = self.stiffness * (line.length - self.free_length) + self.damping * line.rate;
         Ok((f, line))
     }
@@ -61,10 +54,10 @@ impl TractionLink {
 
 impl ForceElement for TractionLink {
     fn name(&self) -> &str {
-        &self.name
+        self.rod.name()
     }
     fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
+        self.rod.bodies()
     }
     fn add_forces_in_place(
         &mut self,
@@ -72,7 +65,7 @@ impl ForceElement for TractionLink {
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
         let (f, line) = self.evaluate(ctx)?;
-        line.apply_tension(out, ctx, &self.end1, &self.end2, f);
+        self.rod.apply_tension(&line, out, ctx, f);
         Ok(())
     }
     fn output_names(&self) -> Vec<OutputName> {
