@@ -198,6 +198,7 @@ impl BodyWrenches {
     }
     /// Adds a force `f` (global, N) at a point given by its offset `arm` from
     /// the centre of mass in global components (m).
+    #[inline]
     pub fn add_force_at_offset(&mut self, b: BodyHandle, arm: &Vector3<f64>, f: &Vector3<f64>) {
         self.force[b.0] += f;
         self.torque[b.0] += arm.cross(f);

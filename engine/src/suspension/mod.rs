@@ -118,6 +118,7 @@ impl Anchor {
 }
 
 /// Angular velocity of an element frame, global, rad/s.
+#[inline]
 pub(crate) fn frame_omega(frame: &ElementFrame, ctx: &ForceContext) -> Vector3<f64> {
     match *frame {
         ElementFrame::Global => Vector3::zeros(),
@@ -176,6 +177,7 @@ impl Attachment {
     }
 
     /// The point's position and velocity for the state in `ctx`.
+    #[inline]
     pub fn state(&self, ctx: &ForceContext) -> PointState {
         match self.anchor {
             Anchor::Body(b) => {
@@ -314,6 +316,7 @@ impl RodLine {
 
 /// Applies the force `f` (global, N) at a point with offset `arm` (global, m)
 /// from the centre of mass of the anchor's body.
+#[inline]
 pub(crate) fn apply_force(
     out: &mut BodyWrenches,
     ctx: &ForceContext,
@@ -332,6 +335,7 @@ pub(crate) fn apply_force(
 }
 
 /// Applies the torque `t` (global, N m) to the anchor's body.
+#[inline]
 pub(crate) fn apply_torque(
     out: &mut BodyWrenches,
     ctx: &ForceContext,
@@ -353,6 +357,7 @@ pub(crate) fn apply_torque(
 /// angular velocity is the body's minus `pitchdot e_y`, so the virtual power
 /// of `t` is `t . omega - pitchdot (t . e_y)`, and `-(t . e_y)` is added to
 /// the pitch equation.
+#[inline]
 fn remove_spin_share(out: &mut BodyWrenches, ctx: &ForceContext, b: BodyHandle, t: &Vector3<f64>) {
     let ey = ctx
         .kinematics(b)

@@ -5,7 +5,7 @@
 //! index-1 form.
 
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 use super::clustering::cluster_name;
 use super::{Formulation, System, all_finite};
@@ -46,7 +46,9 @@ impl System {
                 std::array::from_fn(|j| k.jw.fixed_view::<3, 1>(0, WC[j]).into_owned());
             let iwv: [Vector3<f64>; 4] = std::array::from_fn(|j| inertia.component_mul(&wv[j]));
             let mut qf = Vector6::<f64>::zeros();
-            let mut mm = Matrix6::<f64>::zeros();
+            // Written in place (a 6x6 matrix is 288 bytes to copy).
+            let mm = &mut self.gen_mass[b];
+            mm.fill(0.0);
             for i in 0..3 {
                 qf[i] = a[i].dot(&f);
                 for j in i..3 {
@@ -87,7 +89,6 @@ impl System {
                 });
             }
             self.gen_force[b] = qf;
-            self.gen_mass[b] = mm;
         }
         Ok(())
     }
