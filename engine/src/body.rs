@@ -203,7 +203,10 @@ impl BodyKinematics {
     }
 
     /// [`Self::update`] with a given centreline state `tp` at `q[0]` (e.g. a
-    /// one-sided limit at a track joint).
+    /// one-sided limit at a track joint). When `tp`'s heading or cant equals
+    /// (bit for bit) the one in [`Self::track`], its sine and cosine are
+    /// taken from [`Self::track_rotation`], which this method keeps
+    /// consistent with it (fields set by hand must keep them so too).
     pub fn update_with_point(&mut self, tp: TrackPoint, q: &[f64], qd: &[f64]) {
         // Every trigonometric value once; the track's heading and cant
         // repeat from one update to the next on tangents and constant-cant
@@ -427,6 +430,24 @@ mod tests {
         let mut k = BodyKinematics::default();
         k.update(t, q, qd);
         k
+    }
+
+    /// An update after others (on the tangent, the transition and the curve,
+    /// where the heading and the cant repeat or not) gives exactly the
+    /// kinematics of a fresh one: the reused sines and cosines of the track
+    /// angles are the ones `sin_cos` gives.
+    #[test]
+    fn repeated_updates_equal_fresh_ones_bit_for_bit() {
+        let t = track();
+        let qd = [12.0, 0.4, -0.3, 0.2, 9.0, 0.15];
+        let mut k = BodyKinematics::default();
+        for s in [2.0, 5.0, 5.0, 30.0, 30.0, 80.0, 120.0, 120.0, 150.0, 3.0] {
+            for y in [0.3, -0.1] {
+                let q = [s, y, 0.5, 0.05, 0.7, -0.08];
+                k.update(&t, &q, &qd);
+                assert_eq!(k, kin(&t, &q, &qd), "s {s}, y {y}");
+            }
+        }
     }
 
     /// Finite-difference check of the analytic velocity Jacobians (against

@@ -49,7 +49,9 @@
 //! * `clustering.rs`: the constraint clusters (union-find over bodies), the
 //!   equation and state layout, and the Jacobian sparsity;
 //! * `workspace.rs`: per-constraint slots and per-cluster dense work buffers
-//!   with the `C_qD` factorisation and solves;
+//!   with the `C_qD` factorisation and solves, the dependent velocities and
+//!   the reduced accelerations, written once generic over the cluster sizes
+//!   (`Dims`) and compiled with constant sizes for the KEC wheelset shapes;
 //! * `partitioned.rs`: constraint evaluation per cluster, the position
 //!   Newton and the dependent velocities (both forms' projections);
 //! * `dynamics.rs`: one right-hand-side evaluation: body kinematics, force

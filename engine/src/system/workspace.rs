@@ -460,6 +460,83 @@ mod tests {
     };
     use wheel_rail::track::TrackBuilder;
 
+    /// The reduced-acceleration kernel of a KEC-wheelset-shaped cluster (one
+    /// body, two inertia-free extras, four coupled equations and one unit
+    /// row): with compile-time and run-time sizes the results are the same
+    /// bits, and they solve the augmented system `[M C_q^T; C_q 0] [qdd;
+    /// lambda] = [Q; gamma]` (a second method: nalgebra's dense LU of the
+    /// whole 13 x 13 system).
+    #[test]
+    fn fixed_and_runtime_sizes_give_the_same_accelerations_as_the_augmented_system() {
+        use super::{Cluster, Dyn, Fixed, Formulation};
+        use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let (n, m, mr) = (8, 5, 4);
+        let mut cl = Cluster::new(vec![0], (0..n).collect(), Vec::new());
+        // Dependent: both extras, z, roll, then the driven s (the unit row).
+        let dep = vec![6, 7, 2, 3, 0];
+        cl.set_layout(m, mr, dep.clone(), Formulation::Partitioned);
+        for j in 0..n {
+            for i in 0..mr {
+                cl.cq[j * m + i] = rnd() + if dep[i] == j { 2.0 } else { 0.0 };
+            }
+        }
+        cl.cq[dep[4] * m + 4] = 1.0;
+        for g in cl.gamma.iter_mut() {
+            *g = rnd();
+        }
+        let a = Matrix6::from_fn(|_, _| rnd());
+        let mass = [a * a.transpose() + Matrix6::identity() * 3.0];
+        let force = [Vector6::from_fn(|_, _| 100.0 * rnd())];
+        cl.factor_dependent().unwrap();
+        assert!(cl.reduced_accelerations_in(Fixed::<8, 5, 4, 6>, &force, &mass));
+        let (qdd, lam) = (cl.ctil.clone(), cl.rhs[..m].to_vec());
+        assert!(cl.reduced_accelerations_in(Dyn { n, m, mr, nb: 6 }, &force, &mass));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&qdd), bits(&cl.ctil));
+        assert_eq!(bits(&lam), bits(&cl.rhs[..m]));
+        let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
+        let mut rhs = DVector::<f64>::zeros(n + m);
+        for i in 0..6 {
+            for j in 0..6 {
+                aug[(i, j)] = mass[0][(i, j)];
+            }
+            rhs[i] = force[0][i];
+        }
+        for j in 0..n {
+            for i in 0..m {
+                aug[(n + i, j)] = cl.cq[j * m + i];
+                aug[(j, n + i)] = cl.cq[j * m + i];
+            }
+        }
+        for i in 0..m {
+            rhs[n + i] = cl.gamma[i];
+        }
+        let x = aug.lu().solve(&rhs).unwrap();
+        for i in 0..n {
+            assert!(
+                (qdd[i] - x[i]).abs() < 1e-9 * (1.0 + x[i].abs()),
+                "qdd {i}: {} vs {}",
+                qdd[i],
+                x[i]
+            );
+        }
+        for i in 0..m {
+            let l = x[n + i];
+            assert!(
+                (lam[i] - l).abs() < 1e-9 * (1.0 + l.abs()),
+                "lambda {i}: {} vs {l}",
+                lam[i]
+            );
+        }
+    }
+
     /// `z - a sin(k s) = 0`: a wavy rail under a body whose `s` is driven, so
     /// the constraint couples to the eliminated unit row of the driving
     /// constraint (dependent z).
