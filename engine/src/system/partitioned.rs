@@ -23,10 +23,7 @@ pub(super) enum ConstraintEval {
 impl System {
     pub(super) fn gather_constraint(&mut self, ci: usize) {
         let s = &mut self.slots[ci];
-        for ((q, qd), &g) in s.q.iter_mut().zip(s.qd.iter_mut()).zip(&s.global) {
-            *q = self.q[g];
-            *qd = self.qd[g];
-        }
+        gather(&mut s.q, &mut s.qd, &s.global, &self.q, &self.qd);
     }
 
     /// Gathers constraint `ci`'s coordinates and velocities into its slot
@@ -207,9 +204,7 @@ impl System {
             self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct }, gathered);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            for &(src, dst) in &s.jac_scatter {
-                cl.cq[dst] += s.jac[src];
-            }
+            scatter_add(&mut cl.cq, &s.jac, &s.jac_scatter);
             if with_ct {
                 for (a, &i) in s.rows.iter().enumerate() {
                     cl.rhs[s.eq_offset + a] = s.ct[i];
@@ -269,5 +264,25 @@ impl System {
         self.solve_clusters(t, self.options.newton_max_iter, false)?;
         self.state_from_coordinates_in_place(x);
         Ok(())
+    }
+}
+
+/// `q[i] = q_all[global[i]]`, `qd[i] = qd_all[global[i]]`: a constraint's
+/// coordinates and velocities. Over slices passed as arguments, which the
+/// compiler knows not to overlap (no reloads of the vectors per element).
+#[inline]
+fn gather(q: &mut [f64], qd: &mut [f64], global: &[usize], q_all: &[f64], qd_all: &[f64]) {
+    for ((q, qd), &g) in q.iter_mut().zip(qd.iter_mut()).zip(global) {
+        *q = q_all[g];
+        *qd = qd_all[g];
+    }
+}
+
+/// `dst[j] += src[i]` for every `(i, j)` of `map` (in order), over slices
+/// as in [`gather`].
+#[inline]
+fn scatter_add(dst: &mut [f64], src: &[f64], map: &[(usize, usize)]) {
+    for &(i, j) in map {
+        dst[j] += src[i];
     }
 }
