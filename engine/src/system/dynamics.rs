@@ -8,6 +8,7 @@ use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
 use nalgebra::{Vector3, Vector6};
 
 use super::clustering::cluster_name;
+use super::partitioned::{get_at, set_at};
 use super::{Formulation, System, all_finite};
 use crate::body::body_coords;
 use crate::error::EngineError;
@@ -123,9 +124,7 @@ impl System {
                 what: "reduced mass matrix".into(),
             });
         }
-        for (&g, &a) in cl.coords.iter().zip(&cl.ctil) {
-            self.qdd[g] = a;
-        }
+        set_at(&mut self.qdd, &cl.coords, &cl.ctil);
         if cl.m > 0 {
             for &ci in &cl.cons {
                 let s = &self.slots[ci];
@@ -237,10 +236,8 @@ impl System {
                 Formulation::FullIndex1 => self.cluster_accelerations_index1(k, t)?,
             }
         }
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            dxdt[k] = self.qd[g];
-            dxdt[ns + k] = self.qdd[g];
-        }
+        get_at(&mut dxdt[..ns], &self.qd, &self.state_coords);
+        get_at(&mut dxdt[ns..2 * ns], &self.qdd, &self.state_coords);
         dxdt[2 * ns..].copy_from_slice(&self.wrenches.state_rates);
         self.last_t = t;
         Ok(())

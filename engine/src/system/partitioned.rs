@@ -154,9 +154,7 @@ impl System {
                 cl.rhs[i] = -cl.c[i];
             }
             cl.solve_dependent();
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                self.q[cl.coords[dj]] += cl.rhs[j];
-            }
+            add_at(&mut self.q, &cl.dep_global, &cl.rhs[..m]);
             it += 1;
             if self.counting {
                 self.stats.newton_iterations += 1;
@@ -176,9 +174,7 @@ impl System {
             return;
         }
         cl.dependent_velocities(&self.qd);
-        for (j, &dj) in cl.dep.iter().enumerate() {
-            self.qd[cl.coords[dj]] = cl.rhs[j];
-        }
+        set_at(&mut self.qd, &cl.dep_global, &cl.rhs[..m]);
     }
 
     pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
@@ -221,10 +217,8 @@ impl System {
     #[inline(always)]
     pub(super) fn scatter_state(&mut self, x: &[f64]) {
         let ns = self.state_coords.len();
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            self.q[g] = x[k];
-            self.qd[g] = x[ns + k];
-        }
+        set_at(&mut self.q, &self.state_coords, &x[..ns]);
+        set_at(&mut self.qd, &self.state_coords, &x[ns..2 * ns]);
     }
 
     /// Dependent coordinates (Newton, at most `max_iter` iterations) and
@@ -245,11 +239,12 @@ impl System {
                 continue;
             }
             if predict {
-                let cl = &self.clusters[k];
-                for &dj in &cl.dep {
-                    let g = cl.coords[dj];
-                    self.q[g] = self.q_acc[g] + dt * (self.qd_acc[g] + 0.5 * dt * self.qdd_acc[g]);
-                }
+                predict_at(
+                    &mut self.q,
+                    &self.clusters[k].dep_global,
+                    [&self.q_acc, &self.qd_acc, &self.qdd_acc],
+                    dt,
+                );
             }
             self.solve_positions(k, t, max_iter)?;
             self.solve_velocities(k, t);
@@ -284,5 +279,39 @@ fn gather(q: &mut [f64], qd: &mut [f64], global: &[usize], q_all: &[f64], qd_all
 fn scatter_add(dst: &mut [f64], src: &[f64], map: &[(usize, usize)]) {
     for &(i, j) in map {
         dst[j] += src[i];
+    }
+}
+
+/// `dst[idx[i]] = src[i]` (helpers over argument slices as [`gather`]).
+#[inline]
+pub(super) fn set_at(dst: &mut [f64], idx: &[usize], src: &[f64]) {
+    for (&g, &v) in idx.iter().zip(src) {
+        dst[g] = v;
+    }
+}
+
+/// `dst[idx[i]] += src[i]`.
+#[inline]
+fn add_at(dst: &mut [f64], idx: &[usize], src: &[f64]) {
+    for (&g, &v) in idx.iter().zip(src) {
+        dst[g] += v;
+    }
+}
+
+/// `dst[i] = src[idx[i]]`.
+#[inline]
+pub(super) fn get_at(dst: &mut [f64], src: &[f64], idx: &[usize]) {
+    for (d, &g) in dst.iter_mut().zip(idx) {
+        *d = src[g];
+    }
+}
+
+/// The second-order prediction `q = q_a + dt (qd_a + dt qdd_a / 2)` from
+/// the accepted `[q_a, qd_a, qdd_a]` at the indices `idx`.
+#[inline]
+fn predict_at(q: &mut [f64], idx: &[usize], acc: [&[f64]; 3], dt: f64) {
+    let [qa, qda, qdda] = acc;
+    for &g in idx {
+        q[g] = qa[g] + dt * (qda[g] + 0.5 * dt * qdda[g]);
     }
 }

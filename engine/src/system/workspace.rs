@@ -130,6 +130,8 @@ pub(super) struct Cluster {
     pub(super) ni: usize,
     /// Cluster-local indices of dependent coordinates (equation order).
     pub(super) dep: Vec<usize>,
+    /// Global q indices of the dependent coordinates (equation order).
+    pub(super) dep_global: Vec<usize>,
     /// Cluster-local indices of independent coordinates.
     pub(super) ind: Vec<usize>,
     pub(super) c: Vec<f64>,
@@ -172,6 +174,7 @@ impl Cluster {
             m: 0,
             ni: 0,
             dep: Vec::new(),
+            dep_global: Vec::new(),
             ind: Vec::new(),
             c: Vec::new(),
             cq: Vec::new(),
@@ -211,6 +214,7 @@ impl Cluster {
         let na = n + m;
         self.m = m;
         self.mr = mr;
+        self.dep_global = dep.iter().map(|&d| self.coords[d]).collect();
         self.dep = dep;
         self.ind = ind;
         self.ni = ni;
