@@ -70,9 +70,9 @@ impl System {
             self.evaluate_constraint(ci, t, ConstraintEval::Residual, false);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            for (a, &i) in s.rows.iter().enumerate() {
-                let v = s.c[i];
-                cl.c[s.eq_offset + a] = v;
+            let c = &mut cl.c[s.eq_offset..s.eq_offset + s.rows.len()];
+            get_at(c, &s.c, &s.rows);
+            for &v in c.iter() {
                 // NaN-propagating max.
                 if v.is_nan() || v.abs() > worst.0 {
                     worst = (v.abs(), ci);
@@ -183,9 +183,8 @@ impl System {
             self.evaluate_constraint(ci, t, ConstraintEval::Gamma, false);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            for (a, &i) in s.rows.iter().enumerate() {
-                cl.gamma[s.eq_offset + a] = s.gamma[i];
-            }
+            let g = &mut cl.gamma[s.eq_offset..s.eq_offset + s.rows.len()];
+            get_at(g, &s.gamma, &s.rows);
         }
     }
 
@@ -202,9 +201,8 @@ impl System {
             let cl = &mut self.clusters[k];
             scatter_add(&mut cl.cq, &s.jac, &s.jac_scatter);
             if with_ct {
-                for (a, &i) in s.rows.iter().enumerate() {
-                    cl.rhs[s.eq_offset + a] = s.ct[i];
-                }
+                let ct = &mut cl.rhs[s.eq_offset..s.eq_offset + s.rows.len()];
+                get_at(ct, &s.ct, &s.rows);
             }
         }
         if self.counting {
