@@ -99,6 +99,9 @@ pub struct GeneralBushing {
     /// The parameters.
     pub params: BushingParameters,
     rotational: bool,
+    /// Whether `params.axes` is the identity (the frame's own axes: no
+    /// product with it per evaluation).
+    own_axes: bool,
 }
 
 /// Everything one evaluation computes.
@@ -165,6 +168,7 @@ impl GeneralBushing {
             frame,
             params,
             rotational: false,
+            own_axes: false,
         };
         s.refresh();
         s
@@ -173,6 +177,7 @@ impl GeneralBushing {
     /// Recomputes what depends on the parameters (after changing `params`).
     pub fn refresh(&mut self) {
         let p = &self.params;
+        self.own_axes = p.axes == Matrix3::identity();
         self.rotational = p.rotational_stiffness != Vector3::zeros()
             || p.rotational_damping != Vector3::zeros()
             || p.preload_moment != Vector3::zeros();
@@ -182,7 +187,12 @@ impl GeneralBushing {
         let p = &self.params;
         let s1 = self.end1.state(ctx);
         let s2 = self.end2.state(ctx);
-        let e = self.frame.rotation(ctx) * p.axes;
+        // `R * I` would give `R` (up to the sign of zero entries).
+        let e = if self.own_axes {
+            self.frame.rotation(ctx)
+        } else {
+            self.frame.rotation(ctx) * p.axes
+        };
         let delta = s2.position - s1.position;
         let d = e.transpose() * delta - p.free_offset;
         let vrel = s2.velocity - s1.velocity;
@@ -275,7 +285,12 @@ impl ForceElement for GeneralBushing {
         let p = &self.params;
         let s1 = self.end1.state(ctx);
         let s2 = self.end2.state(ctx);
-        let e = self.frame.rotation(ctx) * p.axes;
+        // `R * I` would give `R` (up to the sign of zero entries).
+        let e = if self.own_axes {
+            self.frame.rotation(ctx)
+        } else {
+            self.frame.rotation(ctx) * p.axes
+        };
         let x = e.transpose() * (s2.position - s1.position);
         let d = x - p.free_offset;
         let mut v = 0.5 * d.dot(&p.stiffness.component_mul(&d)) + p.preload.dot(&x);
