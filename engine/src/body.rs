@@ -252,10 +252,14 @@ impl BodyKinematics {
         jw.set_column(3, &Vector3::new(cp, 0.0, sp));
         jw.set_column(4, &Vector3::y());
         jw.set_column(5, &Vector3::new(-sp * cr, sr, cp * cr));
-        let qdv = SMatrix::<f64, 6, 1>::from_column_slice(&qd[..6]);
-        self.velocity = jv * qdv;
+        // J_v qdot and J_w qdot over their non-zero columns, in column order
+        // (as the full products, up to the sign of a zero result).
+        self.velocity = jv.column(0) * qd[0] + jv.column(1) * qd[1] + jv.column(2) * qd[2];
         self.velocity_track = at.transpose() * self.velocity;
-        self.omega_body = jw * qdv;
+        self.omega_body = jw.column(0) * qd[0]
+            + jw.column(3) * qd[3]
+            + jw.column(4) * qd[4]
+            + jw.column(5) * qd[5];
         self.omega = self.rotation * self.omega_body;
         self.jv = jv;
         self.jw = jw;

@@ -177,10 +177,15 @@ impl System {
         set_at(&mut self.qd, &cl.dep_global, &cl.rhs[..m]);
     }
 
+    /// `gamma` of cluster `k` into its `gamma`, after its Jacobian at the
+    /// same coordinates (the constraints' slots hold them: only the
+    /// velocities, solved since, are gathered again).
     pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Gamma, false);
+            let s = &mut self.slots[ci];
+            get_at(&mut s.qd, &self.qd, &s.global);
+            self.evaluate_constraint(ci, t, ConstraintEval::Gamma, true);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
             let g = &mut cl.gamma[s.eq_offset..s.eq_offset + s.rows.len()];
