@@ -225,7 +225,12 @@ impl Cluster {
         self.piv = vec![0; mr];
         self.rhs = vec![0.0; m.max(n)];
         self.gamma = vec![0.0; m];
+        // B = [I; -C_qD^-1 C_qI]: the unit entries of the independent rows
+        // are set here once, the kernel writes the dependent rows.
         self.b = vec![0.0; n * ni];
+        for (bc, &ik) in self.b.chunks_exact_mut(n).zip(&self.ind) {
+            bc[ik] = 1.0;
+        }
         self.mb = vec![0.0; n * ni];
         self.mred = vec![0.0; ni * ni];
         self.pivr = vec![0; ni];
@@ -357,19 +362,12 @@ impl Cluster {
         gen_mass: &[Matrix6<f64>],
     ) -> bool {
         let (n, m, ni, nb) = (d.n(), d.m(), d.ni(), d.nb());
-        // Q of the cluster.
-        let qv = &mut self.qv[..n];
-        qv.fill(0.0);
-        for (dst, &b) in qv[..nb].chunks_exact_mut(6).zip(&self.bodies) {
+        // Q of the cluster (zero on the extras, never written).
+        for (dst, &b) in self.qv[..nb].chunks_exact_mut(6).zip(&self.bodies) {
             dst.copy_from_slice(gen_force[b].as_slice());
         }
-        // B and c.
-        let b = &mut self.b[..n * ni];
-        b.fill(0.0);
+        // B (its independent rows set with the layout) and c.
         self.ctil[..n].fill(0.0);
-        for (bc, &ik) in b.chunks_exact_mut(n).zip(&self.ind[..ni]) {
-            bc[ik] = 1.0;
-        }
         if m > 0 {
             for kk in 0..ni {
                 let ik = self.ind[kk];
@@ -396,7 +394,7 @@ impl Cluster {
             &mut self.mc[..n],
             &self.ctil[..n],
         );
-        mb.fill(0.0);
+        // MB is zero on the extras (never written), Mc accumulates M qdd below.
         mc.fill(0.0);
         for (p, &bi) in self.bodies.iter().enumerate() {
             let mm = &gen_mass[bi];
