@@ -203,10 +203,21 @@ impl BodyKinematics {
     }
 
     /// [`Self::update`] with a given centreline state `tp` at `q[0]` (e.g. a
-    /// one-sided limit at a track joint).
+    /// one-sided limit at a track joint). When `tp`'s heading or cant equals
+    /// (bit for bit) the one in [`Self::track`], its sine and cosine are
+    /// taken from [`Self::track_rotation`], which this method keeps
+    /// consistent with it (fields set by hand must keep them so too).
     pub fn update_with_point(&mut self, tp: TrackPoint, q: &[f64], qd: &[f64]) {
-        // Every trigonometric value once.
-        let tr = Trig::new(&tp, q);
+        // Every trigonometric value once; the track's heading and cant
+        // repeat from one update to the next on tangents and constant-cant
+        // curves, and their sines and cosines are entries of the last
+        // track rotation (exactly the values `sin_cos` gave then).
+        let at0 = &self.track_rotation;
+        let hc = (tp.heading.to_bits() == self.track.heading.to_bits())
+            .then(|| (at0[(1, 0)], at0[(0, 0)]));
+        let fc =
+            (tp.cant.to_bits() == self.track.cant.to_bits()).then(|| (at0[(2, 1)], at0[(2, 2)]));
+        let tr = Trig::with_track(&tp, q, hc, fc);
         let (sh, ch, sf, cf) = (tr.sh, tr.ch, tr.sf, tr.cf);
         let at = Matrix3::new(ch, -sh * cf, sh * sf, sh, ch * cf, -ch * sf, 0.0, sf, cf);
         let w_t = Vector3::new(tp.cant_rate, tp.curvature * sf, tp.curvature * cf);
@@ -241,10 +252,14 @@ impl BodyKinematics {
         jw.set_column(3, &Vector3::new(cp, 0.0, sp));
         jw.set_column(4, &Vector3::y());
         jw.set_column(5, &Vector3::new(-sp * cr, sr, cp * cr));
-        let qdv = SMatrix::<f64, 6, 1>::from_column_slice(&qd[..6]);
-        self.velocity = jv * qdv;
+        // J_v qdot and J_w qdot over their non-zero columns, in column order
+        // (as the full products, up to the sign of a zero result).
+        self.velocity = jv.column(0) * qd[0] + jv.column(1) * qd[1] + jv.column(2) * qd[2];
         self.velocity_track = at.transpose() * self.velocity;
-        self.omega_body = jw * qdv;
+        self.omega_body = jw.column(0) * qd[0]
+            + jw.column(3) * qd[3]
+            + jw.column(4) * qd[4]
+            + jw.column(5) * qd[5];
         self.omega = self.rotation * self.omega_body;
         self.jv = jv;
         self.jw = jw;
@@ -312,8 +327,19 @@ struct Trig {
 
 impl Trig {
     fn new(tp: &TrackPoint, q: &[f64]) -> Self {
-        let (sh, ch) = tp.heading.sin_cos();
-        let (sf, cf) = tp.cant.sin_cos();
+        Self::with_track(tp, q, None, None)
+    }
+
+    /// With the heading's and the cant's `(sin, cos)` when known.
+    #[inline(always)]
+    fn with_track(
+        tp: &TrackPoint,
+        q: &[f64],
+        heading: Option<(f64, f64)>,
+        cant: Option<(f64, f64)>,
+    ) -> Self {
+        let (sh, ch) = heading.unwrap_or_else(|| tp.heading.sin_cos());
+        let (sf, cf) = cant.unwrap_or_else(|| tp.cant.sin_cos());
         let (sr, cr) = q[3].sin_cos();
         let (sp, cp) = q[4].sin_cos();
         let (sy, cy) = q[5].sin_cos();
@@ -408,6 +434,24 @@ mod tests {
         let mut k = BodyKinematics::default();
         k.update(t, q, qd);
         k
+    }
+
+    /// An update after others (on the tangent, the transition and the curve,
+    /// where the heading and the cant repeat or not) gives exactly the
+    /// kinematics of a fresh one: the reused sines and cosines of the track
+    /// angles are the ones `sin_cos` gives.
+    #[test]
+    fn repeated_updates_equal_fresh_ones_bit_for_bit() {
+        let t = track();
+        let qd = [12.0, 0.4, -0.3, 0.2, 9.0, 0.15];
+        let mut k = BodyKinematics::default();
+        for s in [2.0, 5.0, 5.0, 30.0, 30.0, 80.0, 120.0, 120.0, 150.0, 3.0] {
+            for y in [0.3, -0.1] {
+                let q = [s, y, 0.5, 0.05, 0.7, -0.08];
+                k.update(&t, &q, &qd);
+                assert_eq!(k, kin(&t, &q, &qd), "s {s}, y {y}");
+            }
+        }
     }
 
     /// Finite-difference check of the analytic velocity Jacobians (against

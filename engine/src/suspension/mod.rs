@@ -118,6 +118,7 @@ impl Anchor {
 }
 
 /// Angular velocity of an element frame, global, rad/s.
+#[inline]
 pub(crate) fn frame_omega(frame: &ElementFrame, ctx: &ForceContext) -> Vector3<f64> {
     match *frame {
         ElementFrame::Global => Vector3::zeros(),
@@ -176,6 +177,7 @@ impl Attachment {
     }
 
     /// The point's position and velocity for the state in `ctx`.
+    #[inline]
     pub fn state(&self, ctx: &ForceContext) -> PointState {
         match self.anchor {
             Anchor::Body(b) => {
@@ -209,6 +211,59 @@ impl Attachment {
                 }
             }
         }
+    }
+}
+
+/// The two ends of a rod with ball joints at both (a [`TractionLink`] or a
+/// [`SeriesSpringDamper`]): the element's name, the bodies it couples and
+/// its line of action.
+#[derive(Debug, Clone)]
+pub struct Rod {
+    name: String,
+    bodies: Vec<BodyHandle>,
+    /// First end.
+    pub end1: Attachment,
+    /// Second end.
+    pub end2: Attachment,
+}
+
+impl Rod {
+    /// The rod of element `name` from `end1` to `end2`.
+    pub fn new(name: impl Into<String>, end1: Attachment, end2: Attachment) -> Self {
+        Self {
+            name: name.into(),
+            bodies: coupled_bodies(&[end1.anchor, end2.anchor], None),
+            end1,
+            end2,
+        }
+    }
+
+    /// The element's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The bodies the ends are on.
+    pub fn bodies(&self) -> &[BodyHandle] {
+        &self.bodies
+    }
+
+    /// The line between the ends at the context's state (see [`RodLine::new`]).
+    pub(crate) fn line(&self, ctx: &ForceContext) -> Result<RodLine, EngineError> {
+        RodLine::new(&self.name, ctx, &self.end1, &self.end2)
+    }
+
+    /// Applies the tension `f` (N) along `line`: `f e` at end 1, `-f e` at end 2.
+    pub(crate) fn apply_tension(
+        &self,
+        line: &RodLine,
+        out: &mut BodyWrenches,
+        ctx: &ForceContext,
+        f: f64,
+    ) {
+        let fv = line.unit * f;
+        apply_force(out, ctx, &self.end1.anchor, &line.arms[0], &fv);
+        apply_force(out, ctx, &self.end2.anchor, &line.arms[1], &(-fv));
     }
 }
 
@@ -257,24 +312,11 @@ impl RodLine {
             arms: [s1.arm, s2.arm],
         })
     }
-
-    /// Applies the tension `f` (N): `f e` at end 1, `-f e` at end 2.
-    pub(crate) fn apply_tension(
-        &self,
-        out: &mut BodyWrenches,
-        ctx: &ForceContext,
-        end1: &Attachment,
-        end2: &Attachment,
-        f: f64,
-    ) {
-        let fv = self.unit * f;
-        apply_force(out, ctx, &end1.anchor, &self.arms[0], &fv);
-        apply_force(out, ctx, &end2.anchor, &self.arms[1], &(-fv));
-    }
 }
 
 /// Applies the force `f` (global, N) at a point with offset `arm` (global, m)
 /// from the centre of mass of the anchor's body.
+#[inline]
 pub(crate) fn apply_force(
     out: &mut BodyWrenches,
     ctx: &ForceContext,
@@ -293,6 +335,7 @@ pub(crate) fn apply_force(
 }
 
 /// Applies the torque `t` (global, N m) to the anchor's body.
+#[inline]
 pub(crate) fn apply_torque(
     out: &mut BodyWrenches,
     ctx: &ForceContext,
@@ -314,6 +357,7 @@ pub(crate) fn apply_torque(
 /// angular velocity is the body's minus `pitchdot e_y`, so the virtual power
 /// of `t` is `t . omega - pitchdot (t . e_y)`, and `-(t . e_y)` is added to
 /// the pitch equation.
+#[inline]
 fn remove_spin_share(out: &mut BodyWrenches, ctx: &ForceContext, b: BodyHandle, t: &Vector3<f64>) {
     let ey = ctx
         .kinematics(b)

@@ -5,9 +5,10 @@
 //! index-1 form.
 
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 use super::clustering::cluster_name;
+use super::partitioned::{get_at, set_at};
 use super::{Formulation, System, all_finite};
 use crate::body::body_coords;
 use crate::error::EngineError;
@@ -46,7 +47,9 @@ impl System {
                 std::array::from_fn(|j| k.jw.fixed_view::<3, 1>(0, WC[j]).into_owned());
             let iwv: [Vector3<f64>; 4] = std::array::from_fn(|j| inertia.component_mul(&wv[j]));
             let mut qf = Vector6::<f64>::zeros();
-            let mut mm = Matrix6::<f64>::zeros();
+            // Written in place (a 6x6 matrix is 288 bytes to copy).
+            let mm = &mut self.gen_mass[b];
+            mm.fill(0.0);
             for i in 0..3 {
                 qf[i] = a[i].dot(&f);
                 for j in i..3 {
@@ -87,7 +90,6 @@ impl System {
                 });
             }
             self.gen_force[b] = qf;
-            self.gen_mass[b] = mm;
         }
         Ok(())
     }
@@ -115,93 +117,15 @@ impl System {
             return Ok(());
         }
         let cl = &mut self.clusters[k];
-        let (n, m, ni) = (cl.n, cl.m, cl.ni);
-        let nbc = cl.bodies.len();
-        // Q of the cluster.
-        cl.qv.fill(0.0);
-        for (p, &b) in cl.bodies.iter().enumerate() {
-            cl.qv[6 * p..6 * p + 6].copy_from_slice(self.gen_force[b].as_slice());
-        }
-        // B and c.
-        cl.b.fill(0.0);
-        cl.ctil.fill(0.0);
-        for (kk, &ik) in cl.ind.iter().enumerate() {
-            cl.b[ik + kk * n] = 1.0;
-        }
-        if m > 0 {
-            for kk in 0..ni {
-                let ik = cl.ind[kk];
-                for (r, v) in cl.rhs[..m].iter_mut().zip(&cl.cq[ik * m..ik * m + m]) {
-                    *r = -v;
-                }
-                cl.solve_dependent();
-                for (j, &dj) in cl.dep.iter().enumerate() {
-                    cl.b[dj + kk * n] = cl.rhs[j];
-                }
-            }
-            cl.rhs[..m].copy_from_slice(&cl.gamma);
-            cl.solve_dependent();
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                cl.ctil[dj] = cl.rhs[j];
-            }
-        }
-        // MB and Mc (M block-diagonal, zero on extras), with fixed-size 6x6 products.
-        cl.mb.fill(0.0);
-        cl.mc.fill(0.0);
-        for (p, &b) in cl.bodies.iter().enumerate() {
-            let mm = &self.gen_mass[b];
-            let o = 6 * p;
-            for kk in 0..ni {
-                let v = Vector6::from_column_slice(&cl.b[o + kk * n..o + kk * n + 6]);
-                cl.mb[o + kk * n..o + kk * n + 6].copy_from_slice((mm * v).as_slice());
-            }
-            if m > 0 {
-                let v = Vector6::from_column_slice(&cl.ctil[o..o + 6]);
-                cl.mc[o..o + 6].copy_from_slice((mm * v).as_slice());
-            }
-        }
-        let nbody_rows = 6 * nbc;
-        // Reduced system.
-        for c2 in 0..ni {
-            let mbc = &cl.mb[c2 * n..c2 * n + nbody_rows];
-            for r2 in 0..ni {
-                let bc = &cl.b[r2 * n..r2 * n + nbody_rows];
-                cl.mred[r2 + c2 * ni] = bc.iter().zip(mbc).map(|(x, y)| x * y).sum();
-            }
-            let bc = &cl.b[c2 * n..c2 * n + nbody_rows];
-            cl.red[c2] = bc
-                .iter()
-                .zip(&cl.qv[..nbody_rows])
-                .zip(&cl.mc[..nbody_rows])
-                .map(|((x, q), mc)| x * (q - mc))
-                .sum();
-        }
-        if lu_factor_in_place(&mut cl.mred, ni, &mut cl.pivr).is_err() {
+        if !cl.reduced_accelerations(&self.gen_force, &self.gen_mass) {
             return Err(EngineError::Singular {
                 time: t,
                 constraint: cluster_name(&self.constraints, &self.bodies, cl),
                 what: "reduced mass matrix".into(),
             });
         }
-        lu_solve_in_place(&cl.mred, ni, &cl.pivr, &mut cl.red);
-        // qddot = B qdd_i + c
-        for i in 0..n {
-            let mut s = cl.ctil[i];
-            for kk in 0..ni {
-                s += cl.b[i + kk * n] * cl.red[kk];
-            }
-            self.qdd[cl.coords[i]] = s;
-        }
-        if m > 0 {
-            // lambda: C_qD^T lambda = (Q - M qdd)_D, M qdd = MB qdd_i + Mc.
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                let mut mq = cl.mc[dj];
-                for kk in 0..ni {
-                    mq += cl.mb[dj + kk * n] * cl.red[kk];
-                }
-                cl.rhs[j] = cl.qv[dj] - mq;
-            }
-            cl.solve_dependent_transpose();
+        set_at(&mut self.qdd, &cl.coords, &cl.ctil);
+        if cl.m > 0 {
             for &ci in &cl.cons {
                 let s = &self.slots[ci];
                 let o = self.reaction_offsets[ci];
@@ -227,7 +151,7 @@ impl System {
         t: f64,
     ) -> Result<(), EngineError> {
         if self.clusters[k].m > 0 {
-            self.assemble_jacobian(k, t, false);
+            self.assemble_jacobian(k, t, false, false);
             self.cluster_gamma(k, t);
         }
         let cl = &mut self.clusters[k];
@@ -312,10 +236,8 @@ impl System {
                 Formulation::FullIndex1 => self.cluster_accelerations_index1(k, t)?,
             }
         }
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            dxdt[k] = self.qd[g];
-            dxdt[ns + k] = self.qdd[g];
-        }
+        get_at(&mut dxdt[..ns], &self.qd, &self.state_coords);
+        get_at(&mut dxdt[ns..2 * ns], &self.qdd, &self.state_coords);
         dxdt[2 * ns..].copy_from_slice(&self.wrenches.state_rates);
         self.last_t = t;
         Ok(())

@@ -23,19 +23,25 @@ pub(super) enum ConstraintEval {
 impl System {
     pub(super) fn gather_constraint(&mut self, ci: usize) {
         let s = &mut self.slots[ci];
-        for ((q, qd), &g) in s.q.iter_mut().zip(s.qd.iter_mut()).zip(&s.global) {
-            *q = self.q[g];
-            *qd = self.qd[g];
-        }
+        gather(&mut s.q, &mut s.qd, &s.global, &self.q, &self.qd);
     }
 
     /// Gathers constraint `ci`'s coordinates and velocities into its slot
-    /// and evaluates `what` there at time `t` (all its rows, active or not).
+    /// (unless `gathered`: the slot already holds the current ones) and
+    /// evaluates `what` there at time `t` (all its rows, active or not).
     /// Inlined: `what` is a constant at every call, so each caller keeps
     /// only its own branch.
     #[inline(always)]
-    pub(super) fn evaluate_constraint(&mut self, ci: usize, t: f64, what: ConstraintEval) {
-        self.gather_constraint(ci);
+    pub(super) fn evaluate_constraint(
+        &mut self,
+        ci: usize,
+        t: f64,
+        what: ConstraintEval,
+        gathered: bool,
+    ) {
+        if !gathered {
+            self.gather_constraint(ci);
+        }
         let s = &mut self.slots[ci];
         let ctx = ConstraintContext {
             t,
@@ -61,12 +67,12 @@ impl System {
         let mut worst = (0.0f64, usize::MAX);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Residual);
+            self.evaluate_constraint(ci, t, ConstraintEval::Residual, false);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            for (a, &i) in s.rows.iter().enumerate() {
-                let v = s.c[i];
-                cl.c[s.eq_offset + a] = v;
+            let c = &mut cl.c[s.eq_offset..s.eq_offset + s.rows.len()];
+            get_at(c, &s.c, &s.rows);
+            for &v in c.iter() {
                 // NaN-propagating max.
                 if v.is_nan() || v.abs() > worst.0 {
                     worst = (v.abs(), ci);
@@ -79,14 +85,16 @@ impl System {
         worst
     }
 
-    /// Assembles `C_q` (and optionally `C_t`) of cluster `k` and factors `C_qD`.
+    /// Assembles `C_q` (and optionally `C_t`) of cluster `k` and factors
+    /// `C_qD`; called right after [`Self::cluster_residual`] at the same
+    /// state, whose gathered coordinates and velocities it reuses.
     pub(super) fn cluster_jacobian(
         &mut self,
         k: usize,
         t: f64,
         with_ct: bool,
     ) -> Result<(), EngineError> {
-        self.assemble_jacobian(k, t, with_ct);
+        self.assemble_jacobian(k, t, with_ct, true);
         if self.clusters[k].factor_dependent().is_err() {
             let cl = &self.clusters[k];
             let name = self.constraints[cl.cons[0]].name().to_string();
@@ -146,9 +154,7 @@ impl System {
                 cl.rhs[i] = -cl.c[i];
             }
             cl.solve_dependent();
-            for (j, &dj) in cl.dep.iter().enumerate() {
-                self.q[cl.coords[dj]] += cl.rhs[j];
-            }
+            add_at(&mut self.q, &cl.dep_global, &cl.rhs[..m]);
             it += 1;
             if self.counting {
                 self.stats.newton_iterations += 1;
@@ -167,63 +173,41 @@ impl System {
         if m == 0 {
             return;
         }
-        for i in 0..m {
-            let mut s = cl.rhs[i];
-            for &ij in &cl.ind {
-                s += cl.cq[i + ij * m] * self.qd[cl.coords[ij]];
-            }
-            cl.rhs[i] = -s;
-        }
-        cl.solve_dependent();
-        for (j, &dj) in cl.dep.iter().enumerate() {
-            self.qd[cl.coords[dj]] = cl.rhs[j];
-        }
+        cl.dependent_velocities(&self.qd);
+        set_at(&mut self.qd, &cl.dep_global, &cl.rhs[..m]);
     }
 
+    /// `gamma` of cluster `k` into its `gamma`, after its Jacobian at the
+    /// same coordinates (the constraints' slots hold them: only the
+    /// velocities, solved since, are gathered again).
     pub(super) fn cluster_gamma(&mut self, k: usize, t: f64) {
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Gamma);
+            let s = &mut self.slots[ci];
+            get_at(&mut s.qd, &self.qd, &s.global);
+            self.evaluate_constraint(ci, t, ConstraintEval::Gamma, true);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            for (a, &i) in s.rows.iter().enumerate() {
-                cl.gamma[s.eq_offset + a] = s.gamma[i];
-            }
+            let g = &mut cl.gamma[s.eq_offset..s.eq_offset + s.rows.len()];
+            get_at(g, &s.gamma, &s.rows);
         }
     }
 
     /// Assembles `C_q` of cluster `k` into its `cq` without factoring (the
     /// active rows of its constraints), and with `with_ct` `C_t` into its
-    /// `rhs`.
-    pub(super) fn assemble_jacobian(&mut self, k: usize, t: f64, with_ct: bool) {
+    /// `rhs`; with `gathered` the constraints' slots already hold the
+    /// current coordinates and velocities.
+    pub(super) fn assemble_jacobian(&mut self, k: usize, t: f64, with_ct: bool, gathered: bool) {
         self.clusters[k].cq.fill(0.0);
         for idx in 0..self.clusters[k].cons.len() {
             let ci = self.clusters[k].cons[idx];
-            self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct });
+            self.evaluate_constraint(ci, t, ConstraintEval::Jacobian { with_ct }, gathered);
             let s = &self.slots[ci];
             let cl = &mut self.clusters[k];
-            let m = cl.m;
-            let ma = s.rows.len();
-            if ma == s.m {
-                // All rows active (`rows` is then 0..m): contiguous columns.
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, v) in dst.iter_mut().zip(src) {
-                        *d += v;
-                    }
-                }
-            } else {
-                for (src, &cj) in s.jac.chunks_exact(s.m).zip(&s.cluster_local) {
-                    let dst = &mut cl.cq[cj * m + s.eq_offset..cj * m + s.eq_offset + ma];
-                    for (d, &i) in dst.iter_mut().zip(&s.rows) {
-                        *d += src[i];
-                    }
-                }
-            }
+            scatter_add(&mut cl.cq, &s.jac, &s.jac_scatter);
             if with_ct {
-                for (a, &i) in s.rows.iter().enumerate() {
-                    cl.rhs[s.eq_offset + a] = s.ct[i];
-                }
+                let ct = &mut cl.rhs[s.eq_offset..s.eq_offset + s.rows.len()];
+                get_at(ct, &s.ct, &s.rows);
             }
         }
         if self.counting {
@@ -236,10 +220,8 @@ impl System {
     #[inline(always)]
     pub(super) fn scatter_state(&mut self, x: &[f64]) {
         let ns = self.state_coords.len();
-        for (k, &g) in self.state_coords.iter().enumerate() {
-            self.q[g] = x[k];
-            self.qd[g] = x[ns + k];
-        }
+        set_at(&mut self.q, &self.state_coords, &x[..ns]);
+        set_at(&mut self.qd, &self.state_coords, &x[ns..2 * ns]);
     }
 
     /// Dependent coordinates (Newton, at most `max_iter` iterations) and
@@ -260,11 +242,12 @@ impl System {
                 continue;
             }
             if predict {
-                let cl = &self.clusters[k];
-                for &dj in &cl.dep {
-                    let g = cl.coords[dj];
-                    self.q[g] = self.q_acc[g] + dt * (self.qd_acc[g] + 0.5 * dt * self.qdd_acc[g]);
-                }
+                predict_at(
+                    &mut self.q,
+                    &self.clusters[k].dep_global,
+                    [&self.q_acc, &self.qd_acc, &self.qdd_acc],
+                    dt,
+                );
             }
             self.solve_positions(k, t, max_iter)?;
             self.solve_velocities(k, t);
@@ -279,5 +262,59 @@ impl System {
         self.solve_clusters(t, self.options.newton_max_iter, false)?;
         self.state_from_coordinates_in_place(x);
         Ok(())
+    }
+}
+
+/// `q[i] = q_all[global[i]]`, `qd[i] = qd_all[global[i]]`: a constraint's
+/// coordinates and velocities. Over slices passed as arguments, which the
+/// compiler knows not to overlap (no reloads of the vectors per element).
+#[inline]
+fn gather(q: &mut [f64], qd: &mut [f64], global: &[usize], q_all: &[f64], qd_all: &[f64]) {
+    for ((q, qd), &g) in q.iter_mut().zip(qd.iter_mut()).zip(global) {
+        *q = q_all[g];
+        *qd = qd_all[g];
+    }
+}
+
+/// `dst[j] += src[i]` for every `(i, j)` of `map` (in order), over slices
+/// as in [`gather`].
+#[inline]
+fn scatter_add(dst: &mut [f64], src: &[f64], map: &[(usize, usize)]) {
+    for &(i, j) in map {
+        dst[j] += src[i];
+    }
+}
+
+/// `dst[idx[i]] = src[i]` (helpers over argument slices as [`gather`]).
+#[inline]
+pub(super) fn set_at(dst: &mut [f64], idx: &[usize], src: &[f64]) {
+    for (&g, &v) in idx.iter().zip(src) {
+        dst[g] = v;
+    }
+}
+
+/// `dst[idx[i]] += src[i]`.
+#[inline]
+fn add_at(dst: &mut [f64], idx: &[usize], src: &[f64]) {
+    for (&g, &v) in idx.iter().zip(src) {
+        dst[g] += v;
+    }
+}
+
+/// `dst[i] = src[idx[i]]`.
+#[inline]
+pub(super) fn get_at(dst: &mut [f64], src: &[f64], idx: &[usize]) {
+    for (d, &g) in dst.iter_mut().zip(idx) {
+        *d = src[g];
+    }
+}
+
+/// The second-order prediction `q = q_a + dt (qd_a + dt qdd_a / 2)` from
+/// the accepted `[q_a, qd_a, qdd_a]` at the indices `idx`.
+#[inline]
+fn predict_at(q: &mut [f64], idx: &[usize], acc: [&[f64]; 3], dt: f64) {
+    let [qa, qda, qdda] = acc;
+    for &g in idx {
+        q[g] = qa[g] + dt * (qda[g] + 0.5 * dt * qdda[g]);
     }
 }
