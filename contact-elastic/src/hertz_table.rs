@@ -78,12 +78,7 @@ impl HertzTable {
         let i = ((x / DX) as usize).min(self.nodes.len() - 2);
         let t = (x - i as f64 * DX) / DX;
         let (p, q) = (&self.nodes[i], &self.nodes[i + 1]);
-        let t2 = t * t;
-        let t3 = t2 * t;
-        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = t3 - t2;
+        let [h00, h10, h01, h11] = wheel_rail::hermite::basis(t);
         let f = |k: usize| h00 * p[k][0] + h10 * DX * p[k][1] + h01 * q[k][0] + h11 * DX * q[k][1];
         let (g, kk, ee) = (f(0).min(1.0), f(1), f(2));
         let m = (2.0 * ee / (PI * g * g)).cbrt();

@@ -2,12 +2,32 @@
 //! slopes, used for one branch of an equivalent profile between two jumps.
 //! Local slopes mean a kink elsewhere never rings into this branch.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use wheel_rail::hermite::{basis, basis_d1, basis_d2};
+
 /// Piecewise cubic Hermite interpolant on strictly increasing knots.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct HermiteBranch {
     pub(crate) x: Vec<f64>,
     pub(crate) y: Vec<f64>,
     pub(crate) d: Vec<f64>,
+    /// The interval of the last lookup, tried first by [`Self::interval`]
+    /// (consecutive evaluations are close in s). Only a hint: the interval
+    /// found is the binary search's whatever it holds, so a relaxed atomic
+    /// shared by threads is enough.
+    hint: AtomicUsize,
+}
+
+impl Clone for HermiteBranch {
+    fn clone(&self) -> Self {
+        Self {
+            x: self.x.clone(),
+            y: self.y.clone(),
+            d: self.d.clone(),
+            hint: AtomicUsize::new(self.hint.load(Ordering::Relaxed)),
+        }
+    }
 }
 
 impl HermiteBranch {
@@ -31,7 +51,12 @@ impl HermiteBranch {
             let m = n - 2;
             d[n - 1] = del[m] + (del[m] - del[m - 1]) * h[m] / (h[m] + h[m - 1]);
         }
-        Self { x, y, d }
+        Self {
+            x,
+            y,
+            d,
+            hint: AtomicUsize::new(0),
+        }
     }
 
     /// First knot.
@@ -58,30 +83,42 @@ impl HermiteBranch {
                 0.0,
             );
         }
-        let i = self
-            .x
-            .partition_point(|&v| v <= t)
-            .saturating_sub(1)
-            .min(n - 2);
+        let i = self.interval(t);
         let h = self.x[i + 1] - self.x[i];
         let u = (t - self.x[i]) / h;
         let (y0, y1, d0, d1) = (self.y[i], self.y[i + 1], self.d[i] * h, self.d[i + 1] * h);
-        let u2 = u * u;
-        let u3 = u2 * u;
-        let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
-        let h10 = u3 - 2.0 * u2 + u;
-        let h01 = -2.0 * u3 + 3.0 * u2;
-        let h11 = u3 - u2;
+        let [h00, h10, h01, h11] = basis(u);
         let v = h00 * y0 + h10 * d0 + h01 * y1 + h11 * d1;
-        let dv = (6.0 * u2 - 6.0 * u) * y0
-            + (3.0 * u2 - 4.0 * u + 1.0) * d0
-            + (-6.0 * u2 + 6.0 * u) * y1
-            + (3.0 * u2 - 2.0 * u) * d1;
-        let ddv = (12.0 * u - 6.0) * y0
-            + (6.0 * u - 4.0) * d0
-            + (-12.0 * u + 6.0) * y1
-            + (6.0 * u - 2.0) * d1;
+        let [g00, g10, g01, g11] = basis_d1(u);
+        let dv = g00 * y0 + g10 * d0 + g01 * y1 + g11 * d1;
+        let [k00, k10, k01, k11] = basis_d2(u);
+        let ddv = k00 * y0 + k10 * d0 + k01 * y1 + k11 * d1;
         (v, dv / h, ddv / (h * h))
+    }
+}
+
+impl HermiteBranch {
+    /// [`interval`] on the knots, trying the last lookup's interval and its
+    /// neighbours before the binary search: the same index (the knots are
+    /// strictly increasing, so the interval holding `t` is unique), O(1)
+    /// for a slowly moving `t`.
+    pub(crate) fn interval(&self, t: f64) -> usize {
+        let x = &self.x;
+        let last = x.len().saturating_sub(2);
+        let hint = self.hint.load(Ordering::Relaxed).min(last);
+        // `i` is the answer iff x[i] <= t < x[i+1], with the clamps at both ends.
+        let holds = |i: usize| (i == 0 || x[i] <= t) && (i == last || t < x[i + 1]);
+        let i = if holds(hint) {
+            hint
+        } else if hint < last && holds(hint + 1) {
+            hint + 1
+        } else if hint > 0 && holds(hint - 1) {
+            hint - 1
+        } else {
+            interval(x, t)
+        };
+        self.hint.store(i, Ordering::Relaxed);
+        i
     }
 }
 
@@ -96,6 +133,20 @@ pub(crate) fn interval(x: &[f64], t: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The hinted interval equals the binary search's for any sequence of
+    /// points (near, far, on knots, outside, NaN), whatever the hint holds.
+    #[test]
+    fn hinted_interval_equals_the_binary_search() {
+        let x: Vec<f64> = (0..40).map(|i| (i as f64 * 0.37).powf(1.3)).collect();
+        let b = HermiteBranch::new(x.clone(), x.iter().map(|v| v.sin()).collect());
+        let mut ts: Vec<f64> = vec![-1.0, 0.0, f64::NAN, x[39], x[39] + 1.0, x[17], x[18]];
+        ts.extend((0..500).map(|k| -0.5 + (k as f64 * 0.7).sin().abs() * (x[39] + 1.0)));
+        ts.extend((0..300).map(|k| 3.0 + k as f64 * 1e-3));
+        for &t in &ts {
+            assert_eq!(b.interval(t), interval(&x, t), "t = {t}");
+        }
+    }
 
     #[test]
     fn reproduces_quadratic_exactly_and_is_c1() {

@@ -42,7 +42,7 @@
 
 use nalgebra::Vector2;
 
-use crate::hermite::{HermiteBranch, interval};
+use crate::hermite::HermiteBranch;
 use crate::regularization::{TwoPointRegularization, TwoPointZone};
 use crate::table::{KinematicTable, TableJump};
 use crate::{KecError, Side};
@@ -82,8 +82,26 @@ impl RealPoint {
     /// angle (exact for any angle between the two, as the regularised
     /// fictitious point of Sect. 5.1 between tread and flange needs).
     pub fn lerp(a: &RealPoint, b: &RealPoint, t: f64) -> RealPoint {
-        let ta = a.normal.x.atan2(a.normal.y);
-        let tb = b.normal.x.atan2(b.normal.y);
+        Self::lerp_with_angles(a, b, t, a.normal_angle(), b.normal_angle())
+    }
+
+    /// The signed angle of the normal from the vertical, `atan2(n_y, n_z)`,
+    /// rad: what [`RealPoint::lerp`] interpolates.
+    pub fn normal_angle(&self) -> f64 {
+        self.normal.x.atan2(self.normal.y)
+    }
+
+    /// [`RealPoint::lerp`] with the normal angles of `a` and `b`
+    /// ([`RealPoint::normal_angle`]) given: the regularisation zones keep
+    /// them for their fixed end points, so a lookup costs one `sin_cos`
+    /// instead of two `atan2` as well (the same value).
+    pub(crate) fn lerp_with_angles(
+        a: &RealPoint,
+        b: &RealPoint,
+        t: f64,
+        ta: f64,
+        tb: f64,
+    ) -> RealPoint {
         let th = ta + t * (tb - ta);
         Self::lerp_with_normal(a, b, t, Vector2::new(th.sin(), th.cos()))
     }
@@ -583,7 +601,7 @@ impl EquivalentProfile {
     pub fn real_contact_raw(&self, s: f64) -> RealPoint {
         let br = &self.branches[self.branch_index(s)];
         let x = &br.spline.x;
-        let i = interval(x, s);
+        let i = br.spline.interval(s);
         let t = ((s - x[i]) / (x[i + 1] - x[i])).clamp(0.0, 1.0);
         RealPoint::lerp_adjacent(&br.pts[i], &br.pts[i + 1], t)
     }

@@ -90,6 +90,10 @@ pub struct TwoPointZone {
     pub scale: f64,
     /// Tabulated tread-branch point at the start of the approach zone.
     pub approach_start: RealPoint,
+    /// Normal angles ([`RealPoint::normal_angle`]) of the jump's flange and
+    /// tread points and of `approach_start`: the fixed ends of the lookup's
+    /// interpolations, computed once.
+    end_angles: [f64; 3],
 }
 
 impl TwoPointZone {
@@ -106,18 +110,28 @@ impl TwoPointZone {
         }
         if x <= self.forbidden_length {
             let t = x / self.forbidden_length;
+            let [flange, tread, _] = self.end_angles;
             Some(RealContact::TwoPoint {
-                fictitious: RealPoint::lerp(&jump.flange, &jump.tread, t),
+                fictitious: RealPoint::lerp_with_angles(
+                    &jump.flange,
+                    &jump.tread,
+                    t,
+                    flange,
+                    tread,
+                ),
                 tread: jump.tread,
                 flange: jump.flange,
                 jump: index,
             })
         } else {
             let t = (x - self.forbidden_length) / self.approach_length;
-            Some(RealContact::Single(RealPoint::lerp(
+            let [_, tread, start] = self.end_angles;
+            Some(RealContact::Single(RealPoint::lerp_with_angles(
                 &jump.tread,
                 &self.approach_start,
                 t,
+                tread,
+                start,
             )))
         }
     }
@@ -211,6 +225,11 @@ impl TwoPointRegularization {
                 approach_length: lhat,
                 scale,
                 approach_start,
+                end_angles: [
+                    jump.flange.normal_angle(),
+                    jump.tread.normal_angle(),
+                    approach_start.normal_angle(),
+                ],
             });
         }
         Ok(out)

@@ -19,6 +19,7 @@ pub mod clt;
 pub mod conicity;
 pub mod creep;
 pub mod error;
+pub mod hermite;
 pub mod hertz;
 pub mod io;
 pub mod irregularity;

@@ -371,12 +371,7 @@ fn pchip(y: &[f64; NODES], i: usize, x: f64) -> f64 {
     let hh = node_x(i + 1) - x0;
     let t = ((x - x0) / hh).clamp(0.0, 1.0);
     let (m0, m1) = (pchip_slope(y, i), pchip_slope(y, i + 1));
-    let t2 = t * t;
-    let t3 = t2 * t;
-    let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-    let h10 = t3 - 2.0 * t2 + t;
-    let h01 = -2.0 * t3 + 3.0 * t2;
-    let h11 = t3 - t2;
+    let [h00, h10, h01, h11] = crate::hermite::basis(t);
     h00 * y[i] + h10 * hh * m0 + h01 * y[i + 1] + h11 * hh * m1
 }
 

@@ -153,6 +153,11 @@ impl PolachParameters {
     /// `mu0 [(1 - A) exp(-B w) + A]` (Polach 2005).
     pub fn friction(&self, slip_speed: f64) -> f64 {
         let a = self.friction_ratio;
+        if a == 1.0 && slip_speed.is_finite() && self.friction_decay.is_finite() {
+            // Constant friction: (1 - A) exp(..) is exactly 0 for a finite
+            // exponent, so the formula gives mu0 * 1 without the exponential.
+            return self.mu0;
+        }
         self.mu0 * ((1.0 - a) * (-self.friction_decay * slip_speed.abs()).exp() + a)
     }
 }
@@ -445,6 +450,18 @@ mod tests {
         let expect = 0.55 * (0.6 * (-1.0_f64).exp() + 0.4);
         assert!((p.friction(w) - expect).abs() < 1e-15);
         assert!(PolachParameters::constant_friction(0.3).validate().is_ok());
+        // A = 1 skips the exponential: the value of the full formula, bit for bit.
+        for (mu, b) in [(0.3, 0.0), (0.55, 0.6), (0.1234567, 3.0)] {
+            let c = PolachParameters {
+                friction_ratio: 1.0,
+                friction_decay: b,
+                ..PolachParameters::constant_friction(mu)
+            };
+            for w in [0.0, 1e-9, 0.37, 12.0, 1e6] {
+                let full = c.mu0 * ((1.0 - 1.0) * (-b * w).exp() + 1.0);
+                assert_eq!(c.friction(w).to_bits(), full.to_bits());
+            }
+        }
         let mut bad = p;
         bad.k_s = 0.0;
         assert!(PolachCreep::new(bad).is_err());
