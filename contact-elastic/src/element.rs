@@ -31,12 +31,8 @@
 
 use engine::{BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement, OutputName};
 use nalgebra::Vector3;
-use wheel_rail::creep::{
-    ContactFrame, Creepages, PolachCreep, PolachInput, PolachParameters, TangentialForces,
-};
-use wheel_rail::hertz::{
-    ElasticMaterial, HertzContact, PrincipalCurvatures, combined_creep_material, contact_modulus,
-};
+use wheel_rail::creep::{ContactFrame, CreepSettings, Creepages, PatchLaw, TangentialForces};
+use wheel_rail::hertz::{HertzContact, PrincipalCurvatures};
 use wheel_rail::irregularity::RailIrregularitySample;
 use wheel_rail::placement::Side;
 
@@ -47,57 +43,21 @@ use crate::search::{
 };
 use crate::{ElasticError, NormalLaw};
 
-/// Material and creep-law settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CreepSettings {
-    /// Wheel material.
-    pub wheel: ElasticMaterial,
-    /// Rail material.
-    pub rail: ElasticMaterial,
-    /// Polach's law.
-    pub polach: PolachCreep,
-    /// Smallest relative lateral curvature B used for a Hertz ellipse, 1/m
-    /// (B = half the sum of the lateral curvatures; default 1.0, i.e. a relative
-    /// lateral radius of at most 0.5 m), as in `contact-kec`: keeps the
-    /// nearly conformal S1002/UIC60 tread and the root/gauge-corner zones
-    /// elliptic.
-    pub min_relative_lateral_curvature: f64,
-    /// Smallest rolling speed used to normalise creepages, m/s (default 0.1).
-    pub min_speed: f64,
-    /// Whether tangential (creep) forces are applied (default true).
-    pub enabled: bool,
-    /// Merge touching zones of one wheel that form one connected overlap
-    /// (only the deepest carries force), e.g. the two ends of the conformal
-    /// S1002 flange root on the UIC60 gauge corner (default false;
-    /// docs/assumptions.md).
-    pub merge_connected: bool,
-}
-
-impl Default for CreepSettings {
-    fn default() -> Self {
-        Self {
-            wheel: ElasticMaterial::STEEL,
-            rail: ElasticMaterial::STEEL,
-            polach: PolachCreep {
-                params: PolachParameters::constant_friction(0.3),
-            },
-            min_relative_lateral_curvature: 1.0,
-            min_speed: 0.1,
-            enabled: true,
-            merge_connected: false,
-        }
-    }
-}
-
 /// All settings of the elastic contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticContactSettings {
     /// Normal-force law (paper Eq. 14).
     pub normal: NormalLaw,
-    /// Hertz ellipse and creep forces.
+    /// Hertz ellipse and creep forces (the settings every contact model
+    /// shares).
     pub creep: CreepSettings,
     /// Contact search.
     pub search: SearchSettings,
+    /// Merge touching zones of one wheel that form one connected overlap
+    /// (only the deepest carries force), e.g. the two ends of the conformal
+    /// S1002 flange root on the UIC60 gauge corner (default false;
+    /// docs/assumptions.md).
+    pub merge_connected: bool,
 }
 
 impl ElasticContactSettings {
@@ -108,6 +68,7 @@ impl ElasticContactSettings {
             normal: NormalLaw::preset(name)?,
             creep: CreepSettings::default(),
             search: SearchSettings::default(),
+            merge_connected: false,
         })
     }
 }
@@ -229,8 +190,7 @@ pub struct ElasticWheelsetContact {
     bodies: [BodyHandle; 1],
     search: ContactSearch,
     settings: ElasticContactSettings,
-    e_star: f64,
-    creep_material: (f64, f64),
+    law: PatchLaw,
     last: WheelsetContactForces,
     evaluations: u64,
     accepted_searches: u64,
@@ -248,30 +208,12 @@ impl ElasticWheelsetContact {
         settings: ElasticContactSettings,
     ) -> Result<Self, ElasticError> {
         NormalLaw::new(settings.normal.k_h, settings.normal.c_h)?;
-        settings.creep.polach.params.validate()?;
-        let c = &settings.creep;
-        if !(c.min_speed.is_finite() && c.min_speed > 0.0) {
-            return Err(ElasticError::InvalidInput {
-                field: "min_speed".into(),
-                message: format!("expected a positive speed in m/s, found {}", c.min_speed),
-            });
-        }
-        if !(c.min_relative_lateral_curvature.is_finite() && c.min_relative_lateral_curvature > 0.0)
-        {
-            return Err(ElasticError::InvalidInput {
-                field: "min_relative_lateral_curvature".into(),
-                message: format!(
-                    "expected a positive curvature in 1/m, found {}",
-                    c.min_relative_lateral_curvature
-                ),
-            });
-        }
+        settings.creep.validate()?;
         Ok(Self {
             name: name.into(),
             bodies: [body],
             search: ContactSearch::new(geometry, settings.search)?,
-            e_star: contact_modulus(&c.wheel, &c.rail),
-            creep_material: combined_creep_material(&c.wheel, &c.rail),
+            law: PatchLaw::new(settings.creep),
             settings,
             last: WheelsetContactForces::default(),
             evaluations: 0,
@@ -403,11 +345,10 @@ impl ElasticWheelsetContact {
             self.search
                 .search_from_stored_in_place(pose, rails, &mut res.zones)?;
         }
-        let law = PatchLaw {
+        let law = PatchContext {
             settings: &self.settings,
             hertz: &self.hertz,
-            e_star: self.e_star,
-            creep_material: self.creep_material,
+            law: &self.law,
         };
         let c = Vector3::new(0.0, pose.y, pose.z);
         let speed = motion.velocity.x.abs().max(self.settings.creep.min_speed);
@@ -418,7 +359,7 @@ impl ElasticWheelsetContact {
         for side in Side::BOTH {
             let zones = res.zones.side(side);
             for z in zones.carrying() {
-                if law.settings.creep.merge_connected
+                if law.settings.merge_connected
                     && zones.carrying().any(|o| {
                         o.penetration > z.penetration
                             && self
@@ -446,14 +387,13 @@ impl ElasticWheelsetContact {
 }
 
 /// What a patch's forces need of the element: the normal and creep laws.
-struct PatchLaw<'a> {
+struct PatchContext<'a> {
     settings: &'a ElasticContactSettings,
     hertz: &'a HertzTable,
-    e_star: f64,
-    creep_material: (f64, f64),
+    law: &'a PatchLaw,
 }
 
-impl PatchLaw<'_> {
+impl PatchContext<'_> {
     fn patch(
         &self,
         side: Side,
@@ -476,23 +416,17 @@ impl PatchLaw<'_> {
         let frame = ContactFrame::from_normal_and_rolling(&n, &Vector3::x())?;
         let v_c = motion.velocity + w.cross(&(z.wheel_point - c));
         let creepages = Creepages::from_relative_motion_unchecked(&v_c, w, &frame, speed);
-        let cs = &self.settings.creep;
-        let (hertz, tangential) = if fn_ > 0.0 && cs.enabled {
-            let mut curv = PrincipalCurvatures {
+        let (hertz, tangential) = if fn_ > 0.0 && self.law.settings().enabled {
+            let curv = PrincipalCurvatures {
                 wheel_longitudinal: z.wheel_longitudinal_curvature,
                 wheel_lateral: z.wheel_lateral_curvature,
                 rail_longitudinal: 0.0,
                 rail_lateral: z.rail_lateral_curvature,
             };
-            let min_b = cs.min_relative_lateral_curvature;
-            if 0.5 * (curv.wheel_lateral + curv.rail_lateral) < min_b {
-                curv.rail_lateral = 2.0 * min_b - curv.wheel_lateral;
-            }
-            let (a_coef, b_coef) = curv.relative();
+            let (a_coef, b_coef) = self.law.relative_curvatures(&curv);
             let geo = self.hertz.geometry(a_coef, b_coef)?;
-            let hc = geo.contact(fn_, self.e_star);
-            let input = PolachInput::from_hertz(&hc, creepages, speed, self.creep_material);
-            (Some(hc), cs.polach.forces(&input).0)
+            let (hc, f) = self.law.forces_once(&geo, fn_, creepages, speed);
+            (Some(hc), f)
         } else {
             (None, TangentialForces::default())
         };

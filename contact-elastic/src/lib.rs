@@ -79,8 +79,8 @@ pub mod prescribed;
 pub mod search;
 
 pub use element::{
-    ContactPatch, CreepSettings, ElasticContactSettings, ElasticCounters, ElasticWheelsetContact,
-    PatchClass, WheelsetContactForces, WheelsetMotion,
+    ContactPatch, ElasticContactSettings, ElasticCounters, ElasticWheelsetContact, PatchClass,
+    WheelsetContactForces, WheelsetMotion,
 };
 pub use error::ElasticError;
 pub use geometry::{ElasticGeometry, WheelsetPose3d};
@@ -93,3 +93,6 @@ pub use search::{
     ContactGeometry, ContactSearch, DepthTerm, EffectiveDepth, MAX_DEPTH_TERMS, MAX_ZONES, Saddle,
     SearchCounters, SearchSettings, SideZones, WheelsetZones,
 };
+/// The material and creep-law settings of the patches (the one type of
+/// every contact model, from `wheel-rail`).
+pub use wheel_rail::creep::CreepSettings;

@@ -47,12 +47,10 @@
 
 use nalgebra::Vector3;
 use wheel_rail::creep::{
-    ContactFrame, Creepages, PolachCreep, PolachInput, PolachParameters, TangentialForces,
+    ContactFrame, CreepSettings, Creepages, PatchLaw, PolachCreep, PolachParameters,
+    TangentialForces,
 };
-use wheel_rail::hertz::{
-    ElasticMaterial, HertzContact, HertzGeometry, PrincipalCurvatures, combined_creep_material,
-    contact_modulus,
-};
+use wheel_rail::hertz::{ElasticMaterial, HertzContact, HertzGeometry, PrincipalCurvatures};
 use wheel_rail::irregularity::RailIrregularitySample;
 use wheel_rail::placement::Side;
 
@@ -152,6 +150,21 @@ pub struct PrescribedSettings {
     pub tolerance: f64,
     /// Newton iteration limit (default 60).
     pub max_iterations: u32,
+}
+
+impl PrescribedSettings {
+    /// The materials, Polach's law and the curvature floor as the patch
+    /// settings every contact model shares (the rolling speed floor is the
+    /// library default; the prescribed pose gives its own speed).
+    pub fn creep_settings(&self) -> CreepSettings {
+        CreepSettings {
+            wheel: self.wheel,
+            rail: self.rail,
+            polach: self.polach,
+            min_relative_lateral_curvature: self.min_relative_lateral_curvature,
+            ..CreepSettings::default()
+        }
+    }
 }
 
 impl Default for PrescribedSettings {
@@ -255,8 +268,8 @@ impl PoseSolution {
 pub struct PrescribedContact {
     search: ContactSearch,
     settings: PrescribedSettings,
-    e_star: f64,
-    creep_material: (f64, f64),
+    /// The patch pipeline of the settings' materials and laws.
+    law: PatchLaw,
     zones: WheelsetZones,
 }
 
@@ -292,8 +305,7 @@ impl PrescribedContact {
         }
         Ok(Self {
             search: ContactSearch::new(geometry, settings.search)?,
-            e_star: contact_modulus(&settings.wheel, &settings.rail),
-            creep_material: combined_creep_material(&settings.wheel, &settings.rail),
+            law: PatchLaw::new(settings.creep_settings()),
             settings,
             zones: WheelsetZones::default(),
         })
@@ -575,36 +587,26 @@ impl PrescribedContact {
     ) -> Result<PatchSolution, ElasticError> {
         let n = z.normal;
         let w = &motion.angular_velocity;
-        let mut curv = PrincipalCurvatures {
+        let curv = PrincipalCurvatures {
             wheel_longitudinal: z.wheel_longitudinal_curvature,
             wheel_lateral: z.wheel_lateral_curvature,
             rail_longitudinal: 0.0,
             rail_lateral: z.rail_lateral_curvature,
         };
-        let min_b = self.settings.min_relative_lateral_curvature;
-        if 0.5 * (curv.wheel_lateral + curv.rail_lateral) < min_b {
-            curv.rail_lateral = 2.0 * min_b - curv.wheel_lateral;
-        }
-        let (a_coef, b_coef) = curv.relative();
+        let (a_coef, b_coef) = self.law.relative_curvatures(&curv);
         let geo = HertzGeometry::new(a_coef, b_coef)?;
         let fn_ = match self.settings.normal {
-            NormalModel::Hertz => geo.normal_force_from_approach(z.penetration, self.e_star),
+            NormalModel::Hertz => geo.normal_force_from_approach(z.penetration, self.law.e_star()),
             NormalModel::Eq14(law) => {
                 let v_deep = motion.velocity + w.cross(&(z.wheel_point - c));
                 law.force(z.penetration, -n.dot(&v_deep))
             }
         };
-        let hertz = geo.contact(fn_.max(0.0), self.e_star);
         let frame = ContactFrame::from_normal_and_rolling(&n, &Vector3::x())?;
         // Creepages at the deepest wheel point, as the force element.
         let v_c = motion.velocity + w.cross(&(z.wheel_point - c));
         let creepages = Creepages::from_relative_motion_unchecked(&v_c, w, &frame, speed);
-        let tangential = if fn_ > 0.0 {
-            let input = PolachInput::from_hertz(&hertz, creepages, speed, self.creep_material);
-            self.settings.polach.forces(&input).0
-        } else {
-            TangentialForces::default()
-        };
+        let (hertz, tangential) = self.law.forces_once(&geo, fn_, creepages, speed);
         let (ft, moment) = tangential.to_common_frame(&frame);
         Ok(PatchSolution {
             side,

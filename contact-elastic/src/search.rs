@@ -1303,7 +1303,7 @@ impl ContactSearch {
     /// belong to one connected overlap: the vertical gap of the wheel circles
     /// (lowest point against the local rail slope, as in the coarse scan) is
     /// negative at 8 evenly spaced points between them (used by
-    /// [`crate::CreepSettings::merge_connected`]).
+    /// [`crate::ElasticContactSettings::merge_connected`]).
     pub fn zones_connected(
         &mut self,
         side: Side,

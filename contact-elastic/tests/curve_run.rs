@@ -93,7 +93,7 @@ fn run_layout(
     b.add_force(Gravity::standard(vec![ws]));
     let mut settings = contact_elastic::ElasticContactSettings::preset("elastic-1").unwrap();
     settings.normal = law;
-    settings.creep.merge_connected = std::env::var("ELASTIC_MERGE").is_ok();
+    settings.merge_connected = std::env::var("ELASTIC_MERGE").is_ok();
     settings.creep.enabled = std::env::var("ELASTIC_NOCREEP").is_err();
     if std::env::var("ELASTIC_WARM").is_ok() {
         settings.search.rescan_interval = 200;

@@ -35,11 +35,7 @@ use nalgebra::Vector3;
 use std::cell::Cell;
 
 use wheel_rail::creep::{
-    ContactFrame, Creepages, KalkerCoefficients, PolachCreep, PolachInput, PolachShape,
-    TangentialForces,
-};
-use wheel_rail::hertz::{
-    ElasticMaterial, HertzGeometry, PrincipalCurvatures, wheel_longitudinal_curvature,
+    ContactFrame, CreepSettings, Creepages, PatchLaw, PatchShape, TangentialForces,
 };
 use wheel_rail::irregularity::RailIrregularitySample;
 
@@ -150,29 +146,21 @@ impl LiftSettings {
     }
 }
 
-/// Dependent coordinates with both wheels on the rails (the paper's layout).
+/// The wheelset's body coordinate `coord` as a local coordinate.
+const fn body(coord: Coord) -> LocalCoord {
+    LocalCoord::Body { slot: 0, coord }
+}
+/// Dependent coordinates with both wheels on the rails (the paper's layout):
+/// z, roll, s^lk, s^rk.
 const DEP_BOTH: [LocalCoord; 4] = [
-    LocalCoord::Body {
-        slot: 0,
-        coord: Coord::Z,
-    },
-    LocalCoord::Body {
-        slot: 0,
-        coord: Coord::Roll,
-    },
+    body(Coord::Z),
+    body(Coord::Roll),
     LocalCoord::Extra(0),
     LocalCoord::Extra(1),
 ];
 /// Dependent coordinates with one wheel lifted (rows C1, C3 and the other
 /// wheel's vertical row): s^lk, s^rk and z; the roll becomes independent.
-const DEP_ONE: [LocalCoord; 3] = [
-    LocalCoord::Extra(0),
-    LocalCoord::Extra(1),
-    LocalCoord::Body {
-        slot: 0,
-        coord: Coord::Z,
-    },
-];
+const DEP_ONE: [LocalCoord; 3] = [LocalCoord::Extra(0), LocalCoord::Extra(1), body(Coord::Z)];
 
 /// Paper Eq. 9 for one wheelset as an engine constraint.
 #[derive(Debug)]
@@ -386,76 +374,6 @@ impl Constraint for KecConstraint {
     }
 }
 
-/// Material and creep-law settings of [`KecCreepForce`].
-#[derive(Debug, Clone, Copy)]
-pub struct CreepSettings {
-    /// Wheel material.
-    pub wheel: ElasticMaterial,
-    /// Rail material.
-    pub rail: ElasticMaterial,
-    /// Polach's law.
-    pub polach: PolachCreep,
-    /// Floor on the Hertz lateral relative curvature B = (k_wheel + k_rail)/2
-    /// (the half sum of the lateral profile curvatures), 1/m (default 1.0,
-    /// i.e. a relative lateral radius 1/(k_wheel + k_rail) of at most 0.5 m):
-    /// keeps the nearly conformal S1002/UIC60 tread and the root/gauge-corner
-    /// contacts elliptic. Where B is below it, the rail's lateral curvature
-    /// is raised until B equals it.
-    pub min_relative_lateral_curvature: f64,
-    /// Smallest rolling speed used to normalise creepages, m/s (default 0.1):
-    /// creepages are velocity differences over max(|V|, this).
-    pub min_speed: f64,
-    /// How a two-point zone's normal force is shared between tread and
-    /// flange (default: the paper's Eq. 11/12).
-    pub split: TwoPointSplit,
-}
-
-impl CreepSettings {
-    /// Steel wheel on steel rail (E = 210 GPa, nu = 0.28) with Polach's law
-    /// `polach`, B >= 1 1/m, 0.1 m/s on the rolling speed and the paper's
-    /// two-point split.
-    pub fn steel(polach: PolachCreep) -> Self {
-        let steel = ElasticMaterial::new(210e9, 0.28).expect("valid steel constants");
-        Self {
-            wheel: steel,
-            rail: steel,
-            polach,
-            min_relative_lateral_curvature: 1.0,
-            min_speed: 0.1,
-            split: TwoPointSplit::Paper,
-        }
-    }
-
-    /// Checks the numeric settings (positive floor and speed), naming the
-    /// field.
-    pub fn validate(&self) -> Result<(), KecError> {
-        let checks: [(&'static str, f64, bool, &'static str); 2] = [
-            (
-                "min_relative_lateral_curvature",
-                self.min_relative_lateral_curvature,
-                self.min_relative_lateral_curvature > 0.0,
-                "a positive curvature in 1/m",
-            ),
-            (
-                "min_speed",
-                self.min_speed,
-                self.min_speed > 0.0,
-                "a positive speed in m/s",
-            ),
-        ];
-        for (name, value, ok, expected) in checks {
-            if !(ok && value.is_finite()) {
-                return Err(KecError::InvalidParameter {
-                    name,
-                    value,
-                    expected,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The creep forces of one wheel contact point (for outputs and tests).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointCreep {
@@ -499,9 +417,11 @@ pub struct KecCreepForce {
     bodies: [BodyHandle; 1],
     ws: Arc<KecWheelset>,
     constraint: ConstraintHandle,
-    settings: CreepSettings,
-    e_star: f64,
-    creep_material: (f64, f64),
+    /// The patch pipeline (curvature floor, Hertz, Polach) of the settings.
+    law: PatchLaw,
+    /// How a two-point zone's normal force is shared between tread and
+    /// flange (default: the paper's Eq. 11/12).
+    split: TwoPointSplit,
     /// Height of the knife-edge (rail-top) plane above the track frame origin, m
     /// (must equal the constraint's).
     pub rail_level: f64,
@@ -534,15 +454,14 @@ pub const SHAPE_CACHE_TOLERANCE: f64 = 1e-7;
 struct CachedShape {
     wheel_y: f64,
     rail_y: f64,
-    geo: HertzGeometry,
-    kalker: KalkerCoefficients,
-    polach: PolachShape,
+    shape: PatchShape,
 }
 
 impl KecCreepForce {
     /// Creep forces on `wheelset` for the KEC `constraint` (its extras
     /// s^lk, s^rk and its reactions are read through the engine's
-    /// [`ForceContext`]).
+    /// [`ForceContext`]), with the paper's two-point split
+    /// ([`Self::with_split`] for another).
     pub fn new(
         name: impl Into<String>,
         wheelset: BodyHandle,
@@ -550,21 +469,41 @@ impl KecCreepForce {
         constraint: ConstraintHandle,
         settings: CreepSettings,
     ) -> Self {
-        let e_star = wheel_rail::hertz::contact_modulus(&settings.wheel, &settings.rail);
-        let creep_material =
-            wheel_rail::hertz::combined_creep_material(&settings.wheel, &settings.rail);
         Self {
             name: name.into(),
             bodies: [wheelset],
             ws,
             constraint,
-            settings,
-            e_star,
-            creep_material,
+            law: PatchLaw::new(settings),
+            split: TwoPointSplit::Paper,
             rail_level: 0.0,
             checked: false,
             shape_cache: Default::default(),
             normal_scratch: Some(Box::new(KecNormalForces::empty())),
+        }
+    }
+
+    /// Uses `split` to share a two-point zone's normal force between tread
+    /// and flange (a `[contact] split` scenario field).
+    pub fn with_split(mut self, split: TwoPointSplit) -> Self {
+        self.split = split;
+        self
+    }
+
+    /// The material and creep-law settings.
+    pub fn settings(&self) -> &CreepSettings {
+        self.law.settings()
+    }
+
+    /// The KEC state (zbar, roll, s^lk, s^rk) this element reads from `ctx`.
+    fn kec_state(&self, ctx: &ForceContext) -> KecState {
+        let q = ctx.body_q(self.bodies[0]);
+        let extras = ctx.extras(self.constraint);
+        KecState {
+            zbar: q[Z] - self.ws.r0() - self.rail_level,
+            roll: q[ROLL],
+            s_left: extras[0],
+            s_right: extras[1],
         }
     }
 
@@ -573,12 +512,7 @@ impl KecCreepForce {
     /// far above the constraint tolerance.
     fn consistency_residual(&self, ctx: &ForceContext) -> f64 {
         let q = ctx.body_q(self.bodies[0]);
-        let x = KecState {
-            zbar: q[Z] - self.ws.r0() - self.rail_level,
-            roll: q[ROLL],
-            s_left: ctx.extras(self.constraint)[0],
-            s_right: ctx.extras(self.constraint)[1],
-        };
+        let x = self.kec_state(ctx);
         let irr = irregularity(&ctx.track().irregularities().at(q[S]));
         let mut r = [0.0; 4];
         self.ws.residual_in_place(q[Y], &x, &irr, &mut r);
@@ -598,12 +532,7 @@ impl KecCreepForce {
     /// constraint tolerance while on the rail), m.
     pub fn lift_heights(&self, ctx: &ForceContext) -> [f64; 2] {
         let q = ctx.body_q(self.bodies[0]);
-        let x = KecState {
-            zbar: q[Z] - self.ws.r0() - self.rail_level,
-            roll: q[ROLL],
-            s_left: ctx.extras(self.constraint)[0],
-            s_right: ctx.extras(self.constraint)[1],
-        };
+        let x = self.kec_state(ctx);
         let irr = irregularity(&ctx.track().irregularities().at(q[S]));
         let (pl, pr) = self.ws.profile_points_cached(x.s_left, x.s_right);
         let mut r = [0.0; 4];
@@ -635,7 +564,11 @@ impl KecCreepForce {
                 reason: e.to_string(),
             })?;
         let v = kin.velocity + kin.omega.cross(&arm);
-        let speed = kin.velocity_track.x.abs().max(self.settings.min_speed);
+        let speed = kin
+            .velocity_track
+            .x
+            .abs()
+            .max(self.law.settings().min_speed);
         let creepages = Creepages::from_relative_motion_unchecked(&v, &kin.omega, &frame, speed);
         let forces = if normal_force > 0.0 {
             let shape = match cache.get() {
@@ -643,47 +576,25 @@ impl KecCreepForce {
                     if (c.wheel_y - p.wheel_y).abs() <= SHAPE_CACHE_TOLERANCE
                         && (c.rail_y - p.rail_y).abs() <= SHAPE_CACHE_TOLERANCE =>
                 {
-                    c
+                    c.shape
                 }
                 _ => {
                     // The curvatures (and their contact angle) only feed the
                     // Hertz shape: computed on a cache miss only.
-                    let angle = p.normal.x.abs().atan2(p.normal.y);
-                    let mut curv = PrincipalCurvatures {
-                        wheel_longitudinal: wheel_longitudinal_curvature(p.rolling_radius, angle),
-                        wheel_lateral: p.wheel_curvature,
-                        rail_longitudinal: 0.0,
-                        rail_lateral: p.rail_curvature,
-                    };
-                    let min_b = self.settings.min_relative_lateral_curvature;
-                    if 0.5 * (curv.wheel_lateral + curv.rail_lateral) < min_b {
-                        curv.rail_lateral = 2.0 * min_b - curv.wheel_lateral;
-                    }
-                    let geo =
-                        HertzGeometry::from_curvatures(&curv).map_err(|e| KecError::Source {
-                            y_m: p.y,
-                            reason: e.to_string(),
-                        })?;
-                    let c = CachedShape {
+                    let curv = p.principal_curvatures();
+                    let shape = self.law.shape_of(&curv).map_err(|e| KecError::Source {
+                        y_m: p.y,
+                        reason: e.to_string(),
+                    })?;
+                    cache.set(Some(CachedShape {
                         wheel_y: p.wheel_y,
                         rail_y: p.rail_y,
-                        geo,
-                        kalker: KalkerCoefficients::interpolate(
-                            geo.a_over_b,
-                            self.creep_material.1.clamp(0.0, 0.5),
-                        ),
-                        polach: PolachShape::new(geo.a_over_b),
-                    };
-                    cache.set(Some(c));
-                    c
+                        shape,
+                    }));
+                    shape
                 }
             };
-            let hc = shape.geo.contact(normal_force, self.e_star);
-            let input = PolachInput::from_hertz(&hc, creepages, speed, self.creep_material);
-            self.settings
-                .polach
-                .forces_with_shape(&input, &shape.kalker, &shape.polach)
-                .0
+            self.law.forces(&shape, normal_force, creepages, speed).1
         } else {
             TangentialForces::default()
         };
@@ -725,13 +636,7 @@ impl KecCreepForce {
         visit: &mut impl FnMut(usize, usize, &PointCreep),
     ) -> Result<(KecState, [f64; 4]), KecError> {
         let b = self.bodies[0];
-        let q = ctx.body_q(b);
-        let kec = KecState {
-            zbar: q[Z] - self.ws.r0() - self.rail_level,
-            roll: q[ROLL],
-            s_left: ctx.extras(self.constraint)[0],
-            s_right: ctx.extras(self.constraint)[1],
-        };
+        let kec = self.kec_state(ctx);
         let lambda = ctx.reactions(self.constraint);
         let mut multipliers = [0.0; 4];
         let mut reaction = WheelsetReaction::default();
@@ -751,7 +656,7 @@ impl KecCreepForce {
         self.ws.normal_forces_on_rails_into(
             &kec,
             &reaction,
-            self.settings.split,
+            self.split,
             self.on_rail(ctx),
             normal,
         )?;
@@ -785,7 +690,8 @@ impl ForceElement for KecCreepForce {
         out: &mut BodyWrenches,
     ) -> Result<(), EngineError> {
         if !self.checked {
-            self.settings
+            self.law
+                .settings()
                 .validate()
                 .map_err(|e| EngineError::ForceElement {
                     time: ctx.t(),

@@ -30,6 +30,7 @@ use wheel_rail::zone::ContactClass;
 
 use crate::constraint::{KecState, KecWheelset};
 use crate::profile::{RealContact, RealPoint};
+use crate::table::ContactPointSample;
 use crate::{KecError, Side};
 
 fn cross(u: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
@@ -175,13 +176,15 @@ impl WheelNormalForces {
     fn empty(side: Side) -> Self {
         let p = RealPoint {
             y: 0.0,
-            wheel_y: 0.0,
-            rail_y: 0.0,
-            normal: Vector2::new(0.0, 1.0),
-            position: Vector2::zeros(),
-            rolling_radius: 0.0,
-            wheel_curvature: 0.0,
-            rail_curvature: 0.0,
+            contact: ContactPointSample {
+                wheel_y: 0.0,
+                rail_y: 0.0,
+                normal: Vector2::new(0.0, 1.0),
+                position: Vector2::zeros(),
+                rolling_radius: 0.0,
+                wheel_curvature: 0.0,
+                rail_curvature: 0.0,
+            },
         };
         Self {
             side,
@@ -580,16 +583,23 @@ mod tests {
         Vector2::new(angle.sin(), angle.cos())
     }
 
+    fn with_normal(mut p: RealPoint, angle: f64) -> RealPoint {
+        p.normal = unit(angle);
+        p
+    }
+
     fn point(y: f64, z: f64, angle: f64) -> RealPoint {
         RealPoint {
             y: 0.0,
-            wheel_y: y,
-            rail_y: 0.0,
-            normal: unit(angle),
-            position: Vector2::new(y, z),
-            rolling_radius: 0.46,
-            wheel_curvature: 0.0,
-            rail_curvature: 1.0 / 0.3,
+            contact: ContactPointSample {
+                wheel_y: y,
+                rail_y: 0.0,
+                normal: unit(angle),
+                position: Vector2::new(y, z),
+                rolling_radius: 0.46,
+                wheel_curvature: 0.0,
+                rail_curvature: 1.0 / 0.3,
+            },
         }
     }
 
@@ -645,10 +655,7 @@ mod tests {
         let c = RealContact::TwoPoint {
             fictitious: p,
             tread: p,
-            flange: RealPoint {
-                normal: unit(1.0),
-                ..p
-            },
+            flange: with_normal(p, 1.0),
             jump: 0,
         };
         // Fictitious point at the tread point with the tread normal: all on the tread.
@@ -657,15 +664,9 @@ mod tests {
         assert!((w.applied_torque() - w.resultant_torque()).abs() < 1e-9);
         // Tread, flange and fictitious at one position: torque kept for any normal.
         let q = RealContact::TwoPoint {
-            fictitious: RealPoint {
-                normal: unit(0.6),
-                ..p
-            },
+            fictitious: with_normal(p, 0.6),
             tread: p,
-            flange: RealPoint {
-                normal: unit(1.0),
-                ..p
-            },
+            flange: with_normal(p, 1.0),
             jump: 0,
         };
         let w = wheel_forces(Side::Right, 5000.0, &q).unwrap();

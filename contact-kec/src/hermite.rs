@@ -7,7 +7,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use wheel_rail::hermite::{basis, basis_d1, basis_d2};
 
 /// Piecewise cubic Hermite interpolant on strictly increasing knots.
-#[derive(Debug)]
 pub(crate) struct HermiteBranch {
     pub(crate) x: Vec<f64>,
     pub(crate) y: Vec<f64>,
@@ -17,6 +16,17 @@ pub(crate) struct HermiteBranch {
     /// found is the binary search's whatever it holds, so a relaxed atomic
     /// shared by threads is enough.
     hint: AtomicUsize,
+}
+
+/// The knots, values and slopes (the search hint is no part of the value).
+impl std::fmt::Debug for HermiteBranch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HermiteBranch")
+            .field("x", &self.x)
+            .field("y", &self.y)
+            .field("d", &self.d)
+            .finish()
+    }
 }
 
 impl Clone for HermiteBranch {

@@ -75,8 +75,7 @@ pub use constraint::{
     KecCounts, KecState, KecWheelset, NewtonInfo, NewtonOptions, RailIrregularity,
 };
 pub use element::{
-    CreepSettings, KecConstraint, KecContactState, KecCreepForce, LIFT_ROWS, LiftSettings,
-    PointCreep,
+    KecConstraint, KecContactState, KecCreepForce, LIFT_ROWS, LiftSettings, PointCreep,
 };
 pub use error::KecError;
 pub use forces::{
@@ -93,6 +92,9 @@ pub use regularization::{TwoPointRegularization, TwoPointZone};
 pub use table::{
     ContactPointSample, JumpSearch, KinematicSample, KinematicSource, KinematicTable, TableJump,
 };
+/// The material and creep-law settings of the creep force (the one type of
+/// every contact model, from `wheel-rail`).
+pub use wheel_rail::creep::CreepSettings;
 
 /// Which wheel of a wheelset (the one definition, from `wheel-rail`).
 pub use wheel_rail::placement::Side;

@@ -41,34 +41,40 @@
 //! point to the last one's flange-side point.
 
 use nalgebra::Vector2;
+use wheel_rail::hertz::{PrincipalCurvatures, wheel_longitudinal_curvature};
 
 use crate::hermite::HermiteBranch;
 use crate::regularization::{TwoPointRegularization, TwoPointZone};
-use crate::table::{KinematicTable, TableJump};
+use crate::table::{ContactPointSample, KinematicTable, TableJump};
 use crate::{KecError, Side};
 
 /// A real contact point (the outputs of Eq. 10 and of the normal lookup of
-/// Sect. 4.1 step 2).
+/// Sect. 4.1 step 2): the table's [`ContactPointSample`] of the wheel,
+/// rotated into the wheelset-intermediate frame, and the wheelset position
+/// it belongs to. Its fields read through (`p.normal`, `p.wheel_y`, ...).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RealPoint {
     /// Wheelset lateral displacement at which this point is the contact on an
     /// ideal track, m (track frame).
     pub y: f64,
-    /// Real wheel profile coordinate, m (profile frame, positive to the field side).
-    pub wheel_y: f64,
-    /// Real rail profile coordinate, m (rail profile frame).
-    pub rail_y: f64,
-    /// Rail normal at the point, from rail into wheel, wheelset-intermediate
-    /// frame (y, z), unit.
-    pub normal: Vector2<f64>,
-    /// Position relative to the wheelset centre, wheelset-intermediate frame (y, z), m.
-    pub position: Vector2<f64>,
-    /// Rolling radius of the wheel at the point, m.
-    pub rolling_radius: f64,
-    /// Lateral wheel profile curvature, 1/m (positive convex toward the rail).
-    pub wheel_curvature: f64,
-    /// Lateral rail profile curvature, 1/m (positive convex toward the wheel).
-    pub rail_curvature: f64,
+    /// The contact point: real wheel and rail profile coordinates, rail
+    /// normal (rail into wheel, unit) and position relative to the wheelset
+    /// centre, both in the wheelset-intermediate frame (y, z), the rolling
+    /// radius and the lateral profile curvatures.
+    pub contact: ContactPointSample,
+}
+
+impl std::ops::Deref for RealPoint {
+    type Target = ContactPointSample;
+    fn deref(&self) -> &ContactPointSample {
+        &self.contact
+    }
+}
+
+impl std::ops::DerefMut for RealPoint {
+    fn deref_mut(&mut self) -> &mut ContactPointSample {
+        &mut self.contact
+    }
 }
 
 impl RealPoint {
@@ -76,6 +82,22 @@ impl RealPoint {
     /// (the normal is (y, z) in the wheelset-intermediate frame).
     pub fn contact_angle(&self) -> f64 {
         self.normal.x.abs().atan2(self.normal.y)
+    }
+
+    /// The wheel's and rail's principal curvatures at the point, patch axes
+    /// (what the Hertz ellipse needs): the wheel's rolling-direction
+    /// curvature `cos(contact angle) / rolling radius` (Meusnier), the
+    /// lateral profile curvatures, a straight rail.
+    pub fn principal_curvatures(&self) -> PrincipalCurvatures {
+        PrincipalCurvatures {
+            wheel_longitudinal: wheel_longitudinal_curvature(
+                self.rolling_radius,
+                self.contact_angle(),
+            ),
+            wheel_lateral: self.wheel_curvature,
+            rail_longitudinal: 0.0,
+            rail_lateral: self.rail_curvature,
+        }
     }
 
     /// Linear interpolation `a + t (b - a)`; the normal is interpolated by
@@ -122,13 +144,15 @@ impl RealPoint {
     fn lerp_with_normal(a: &RealPoint, b: &RealPoint, t: f64, normal: Vector2<f64>) -> RealPoint {
         RealPoint {
             y: a.y + t * (b.y - a.y),
-            wheel_y: a.wheel_y + t * (b.wheel_y - a.wheel_y),
-            rail_y: a.rail_y + t * (b.rail_y - a.rail_y),
-            normal,
-            position: a.position + (b.position - a.position) * t,
-            rolling_radius: a.rolling_radius + t * (b.rolling_radius - a.rolling_radius),
-            wheel_curvature: a.wheel_curvature + t * (b.wheel_curvature - a.wheel_curvature),
-            rail_curvature: a.rail_curvature + t * (b.rail_curvature - a.rail_curvature),
+            contact: ContactPointSample {
+                wheel_y: a.wheel_y + t * (b.wheel_y - a.wheel_y),
+                rail_y: a.rail_y + t * (b.rail_y - a.rail_y),
+                normal,
+                position: a.position + (b.position - a.position) * t,
+                rolling_radius: a.rolling_radius + t * (b.rolling_radius - a.rolling_radius),
+                wheel_curvature: a.wheel_curvature + t * (b.wheel_curvature - a.wheel_curvature),
+                rail_curvature: a.rail_curvature + t * (b.rail_curvature - a.rail_curvature),
+            },
         }
     }
 }
@@ -270,11 +294,6 @@ impl RealContact {
     }
 }
 
-fn rot(roll: f64, v: Vector2<f64>) -> Vector2<f64> {
-    let (sn, cs) = roll.sin_cos();
-    Vector2::new(cs * v.x - sn * v.y, sn * v.x + cs * v.y)
-}
-
 struct Row {
     s: f64,
     f: f64,
@@ -319,13 +338,7 @@ impl EquivalentProfile {
                 f,
                 p: RealPoint {
                     y: k.y,
-                    wheel_y: c.wheel_y,
-                    rail_y: c.rail_y,
-                    normal: rot(-phi, c.normal),
-                    position: rot(-phi, c.position),
-                    rolling_radius: c.rolling_radius,
-                    wheel_curvature: c.wheel_curvature,
-                    rail_curvature: c.rail_curvature,
+                    contact: c.rotated(-phi),
                 },
                 idx: i,
             });
@@ -630,13 +643,15 @@ mod tests {
     fn point(angle: f64) -> RealPoint {
         RealPoint {
             y: 0.0,
-            wheel_y: 0.0,
-            rail_y: 0.0,
-            normal: Vector2::new(angle.sin(), angle.cos()),
-            position: Vector2::zeros(),
-            rolling_radius: 0.46,
-            wheel_curvature: 0.0,
-            rail_curvature: 0.0,
+            contact: ContactPointSample {
+                wheel_y: 0.0,
+                rail_y: 0.0,
+                normal: Vector2::new(angle.sin(), angle.cos()),
+                position: Vector2::zeros(),
+                rolling_radius: 0.46,
+                wheel_curvature: 0.0,
+                rail_curvature: 0.0,
+            },
         }
     }
 

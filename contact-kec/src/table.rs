@@ -50,6 +50,21 @@ pub struct ContactPointSample {
     pub rail_curvature: f64,
 }
 
+impl ContactPointSample {
+    /// The point with its normal and position rotated by `angle` (rad,
+    /// about the track x axis): e.g. by minus the wheelset roll into the
+    /// wheelset-intermediate frame.
+    pub fn rotated(&self, angle: f64) -> Self {
+        let (sn, cs) = angle.sin_cos();
+        let rot = |v: Vector2<f64>| Vector2::new(cs * v.x - sn * v.y, sn * v.x + cs * v.y);
+        Self {
+            normal: rot(self.normal),
+            position: rot(self.position),
+            ..*self
+        }
+    }
+}
+
 /// One row of the kinematic table: wheelset position and both contacts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KinematicSample {

@@ -46,9 +46,7 @@ use engine::{
 use integrators::SolverOptions;
 use nalgebra::{Matrix4, Vector3};
 use wheel_rail::creep::{KalkerCoefficients, PolachCreep, PolachParameters};
-use wheel_rail::hertz::{
-    ElasticMaterial, HertzGeometry, PrincipalCurvatures, wheel_longitudinal_curvature,
-};
+use wheel_rail::hertz::{ElasticMaterial, HertzGeometry};
 use wheel_rail::track::Track;
 use wheel_rail::{
     builtin, clt::ContactLookupTable, placement::PlacementParams, planar::WheelRailPair,
@@ -211,17 +209,9 @@ fn run(ws: &Arc<KecWheelset>, v: f64, y0: f64, t_end: f64) -> Run {
 /// carrying `normal_force`, with the element's curvature floor.
 fn kalker_f11_f22(p: &RealPoint, normal_force: f64) -> (f64, f64) {
     let s = settings();
-    let angle = p.normal.x.abs().atan2(p.normal.y);
-    let mut curv = PrincipalCurvatures {
-        wheel_longitudinal: wheel_longitudinal_curvature(p.rolling_radius, angle),
-        wheel_lateral: p.wheel_curvature,
-        rail_longitudinal: 0.0,
-        rail_lateral: p.rail_curvature,
-    };
-    let min_b = s.min_relative_lateral_curvature;
-    if 0.5 * (curv.wheel_lateral + curv.rail_lateral) < min_b {
-        curv.rail_lateral = 2.0 * min_b - curv.wheel_lateral;
-    }
+    let curv = p
+        .principal_curvatures()
+        .with_lateral_floor(s.min_relative_lateral_curvature);
     let geo = HertzGeometry::from_curvatures(&curv).unwrap();
     let e_star = wheel_rail::hertz::contact_modulus(&s.wheel, &s.rail);
     let (g, nu) = wheel_rail::hertz::combined_creep_material(&s.wheel, &s.rail);

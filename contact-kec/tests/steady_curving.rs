@@ -81,9 +81,7 @@ use wheel_rail::creep::{
     ContactFrame, Creepages, KalkerCoefficients, PolachCreep, PolachInput, PolachParameters,
     PolachShape,
 };
-use wheel_rail::hertz::{
-    ElasticMaterial, HertzGeometry, PrincipalCurvatures, wheel_longitudinal_curvature,
-};
+use wheel_rail::hertz::{ElasticMaterial, HertzGeometry};
 use wheel_rail::track::{CurveDirection, TrackBuilder};
 use wheel_rail::{
     builtin, clt::ContactLookupTable, placement::PlacementParams, planar::WheelRailPair,
@@ -343,17 +341,9 @@ impl QuasiStatic {
             lateral: v.dot(&ty) / speed,
             spin: if spin { omega.dot(&n) / speed } else { 0.0 },
         };
-        let angle = p.normal.x.abs().atan2(p.normal.y);
-        let mut curv = PrincipalCurvatures {
-            wheel_longitudinal: wheel_longitudinal_curvature(p.rolling_radius, angle),
-            wheel_lateral: p.wheel_curvature,
-            rail_longitudinal: 0.0,
-            rail_lateral: p.rail_curvature,
-        };
-        let min_b = self.settings.min_relative_lateral_curvature;
-        if 0.5 * (curv.wheel_lateral + curv.rail_lateral) < min_b {
-            curv.rail_lateral = 2.0 * min_b - curv.wheel_lateral;
-        }
+        let curv = p
+            .principal_curvatures()
+            .with_lateral_floor(self.settings.min_relative_lateral_curvature);
         let geo = HertzGeometry::from_curvatures(&curv).unwrap();
         let hc = geo.contact(n_force, self.e_star);
         let input = PolachInput::from_hertz(&hc, creepages, speed, self.creep_material);

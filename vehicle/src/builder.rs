@@ -651,13 +651,16 @@ impl VehicleBuilder {
                             .with_lift(lift),
                     );
                     kec_constraint = Some(c);
-                    b.add_force(KecCreepForce::new(
-                        element.clone(),
-                        *h,
-                        ws.clone(),
-                        c,
-                        self.creep.kec_settings(&k)?,
-                    ))
+                    b.add_force(
+                        KecCreepForce::new(
+                            element.clone(),
+                            *h,
+                            ws.clone(),
+                            c,
+                            self.creep.settings()?,
+                        )
+                        .with_split(k.split),
+                    )
                 }
                 (None, Some(ContactModel::Elastic(e))) => {
                     let geometry = contact_elastic::ElasticGeometry::new(
@@ -671,8 +674,9 @@ impl VehicleBuilder {
                     })?;
                     let settings = contact_elastic::ElasticContactSettings {
                         normal: e.normal,
-                        creep: self.creep.elastic_settings(e.merge_connected)?,
+                        creep: self.creep.settings()?,
                         search: e.search,
+                        merge_connected: e.merge_connected,
                     };
                     b.add_force(
                         contact_elastic::ElasticWheelsetContact::new(

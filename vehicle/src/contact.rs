@@ -243,34 +243,16 @@ impl CreepLaw {
         })
     }
 
-    /// The KEC element's creep settings with the KEC's own two-point split.
-    pub fn kec_settings(
-        &self,
-        kec: &KecSettings,
-    ) -> Result<contact_kec::CreepSettings, VehicleError> {
-        Ok(contact_kec::CreepSettings {
+    /// The patch settings of every contact model (KEC and elastic: one
+    /// [`wheel_rail::creep::CreepSettings`]).
+    pub fn settings(&self) -> Result<wheel_rail::creep::CreepSettings, VehicleError> {
+        Ok(wheel_rail::creep::CreepSettings {
             wheel: self.material,
             rail: self.material,
             polach: self.polach_creep()?,
             min_relative_lateral_curvature: self.min_relative_lateral_curvature,
             min_speed: self.min_speed,
-            split: kec.split,
-        })
-    }
-
-    /// The elastic element's creep settings.
-    pub fn elastic_settings(
-        &self,
-        merge_connected: bool,
-    ) -> Result<contact_elastic::CreepSettings, VehicleError> {
-        Ok(contact_elastic::CreepSettings {
-            wheel: self.material,
-            rail: self.material,
-            polach: self.polach_creep()?,
-            min_relative_lateral_curvature: self.min_relative_lateral_curvature,
-            min_speed: self.min_speed,
-            merge_connected,
-            ..Default::default()
+            enabled: true,
         })
     }
 }

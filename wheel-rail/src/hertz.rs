@@ -178,6 +178,17 @@ impl PrincipalCurvatures {
             0.5 * (self.wheel_lateral + self.rail_lateral),
         )
     }
+
+    /// These curvatures with Hertz's lateral relative curvature
+    /// `B = (wheel_lateral + rail_lateral) / 2` raised to at least `min_b`
+    /// (1/m) through the rail's lateral curvature (the floor of
+    /// [`crate::creep::CreepSettings::min_relative_lateral_curvature`]).
+    pub fn with_lateral_floor(mut self, min_b: f64) -> Self {
+        if 0.5 * (self.wheel_lateral + self.rail_lateral) < min_b {
+            self.rail_lateral = 2.0 * min_b - self.wheel_lateral;
+        }
+        self
+    }
 }
 
 /// Complete elliptic integrals of the first and second kind, `(K(k), E(k))`,

@@ -1438,7 +1438,7 @@ speed_m_s = 10.0
             creep.min_relative_lateral_curvature
         );
         assert_eq!(s.contact.min_speed_m_s, creep.min_speed);
-        assert_eq!(s.contact.kec_split, creep.split);
+        assert_eq!(s.contact.kec_split, contact_kec::TwoPointSplit::default());
         let set = WHEELSET.replace(
             "[motion]",
             "[contact]\nkink_rounding_mm = 2.0\nclip_at_centre = false\njump_threshold_mm = 0.3\n\

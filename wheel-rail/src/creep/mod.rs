@@ -12,6 +12,8 @@
 //! 3. [`PolachCreep::forces`]: saturated creep forces Fx, Fy and an
 //!    approximate spin moment Mz on the wheel (paper Sect. 4.2: the KEC method
 //!    evaluates them at the real contact points; paper ref. \[26\] is Polach).
+//! 4. [`PatchLaw`]: the whole patch pipeline of every contact model
+//!    (curvature floor, Hertz ellipse, Polach) with its [`CreepSettings`].
 //!
 //! ```
 //! use wheel_rail::creep::{Creepages, PolachCreep, PolachInput, PolachParameters};
@@ -27,8 +29,10 @@
 
 mod creepage;
 mod kalker;
+mod patch;
 mod polach;
 
 pub use creepage::{ContactFrame, Creepages, TangentialForces};
 pub use kalker::{KalkerCoefficients, TABLE_A_OVER_B, TABLE_NU};
+pub use patch::{CreepSettings, PatchLaw, PatchShape};
 pub use polach::{PolachCreep, PolachInfo, PolachInput, PolachParameters, PolachShape};
