@@ -48,7 +48,7 @@ build_fns=(
     'contact_kec::profile::EquivalentProfile::build'
     'contact_kec::constraint::KecWheelset::new'
     'contact_elastic::geometry::ElasticGeometry::new'
-    'contact_elastic::hertz_table::HertzTable::new'
+    'wheel_rail::hertz_table::HertzTable::new'
 )
 sim_fns=('engine::sim::simulate_with_progress')
 out_fns=('*::report::columns' '*::report::write_csv' '*::report::summary_json' 'vehicle::summary::RunSummary::from_series')

@@ -195,7 +195,7 @@ pub struct ElasticWheelsetContact {
     evaluations: u64,
     accepted_searches: u64,
     patch_count: u64,
-    hertz: HertzTable,
+    hertz: &'static HertzTable,
 }
 
 impl ElasticWheelsetContact {
@@ -219,7 +219,7 @@ impl ElasticWheelsetContact {
             evaluations: 0,
             accepted_searches: 0,
             patch_count: 0,
-            hertz: HertzTable::new()?,
+            hertz: HertzTable::shared(),
         })
     }
 
@@ -347,7 +347,7 @@ impl ElasticWheelsetContact {
         }
         let law = PatchContext {
             settings: &self.settings,
-            hertz: &self.hertz,
+            hertz: self.hertz,
             law: &self.law,
         };
         let c = Vector3::new(0.0, pose.y, pose.z);

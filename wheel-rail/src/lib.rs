@@ -21,6 +21,7 @@ pub mod creep;
 pub mod error;
 pub mod hermite;
 pub mod hertz;
+pub mod hertz_table;
 pub mod io;
 pub mod irregularity;
 pub mod placement;
