@@ -176,6 +176,10 @@ pub struct KecConstraint {
     /// engine evaluates the residual, Jacobian and gamma at the same
     /// converged state, so one evaluation serves all three (NaN = empty).
     points: [(f64, ProfilePoint); 2],
+    /// The rail irregularities of the last evaluation, `(s bits, sample)`:
+    /// residual, Jacobian and gamma are evaluated at the same `s`, so one
+    /// track lookup serves all three (None = empty).
+    irregularity: Option<(u64, RailIrregularitySample)>,
     /// Whether the left and right wheels are on their rails (rows C2, C4 active).
     on_rail: [bool; 2],
     /// The dependent coordinates of the active rows (first `n_dep`).
@@ -209,6 +213,7 @@ impl KecConstraint {
             rail_level: 0.0,
             initial,
             points: [(f64::NAN, EMPTY_POINT); 2],
+            irregularity: None,
             on_rail: [true; 2],
             dep_now: DEP_BOTH,
             n_dep: 4,
@@ -244,6 +249,20 @@ impl KecConstraint {
             self.points = [(x.s_left, pl), (x.s_right, pr)];
         }
         (self.points[0].1, self.points[1].1)
+    }
+
+    /// The track's rail irregularities at `s` (m), looked up only when `s`
+    /// changed (bit-for-bit) since the last call (one constraint belongs to
+    /// one system and so to one track).
+    fn irregularity_at(&mut self, ctx: &ConstraintContext, s: f64) -> RailIrregularitySample {
+        match self.irregularity {
+            Some((bits, sample)) if bits == s.to_bits() => sample,
+            _ => {
+                let sample = ctx.track.irregularities().at(s);
+                self.irregularity = Some((s.to_bits(), sample));
+                sample
+            }
+        }
     }
 
     /// The wheelset's profiles.
@@ -322,7 +341,7 @@ impl Constraint for KecConstraint {
         }
     }
     fn residual_in_place(&mut self, ctx: &ConstraintContext, c: &mut [f64]) {
-        let irr = irregularity(&ctx.track.irregularities().at(ctx.q[S]));
+        let irr = irregularity(&self.irregularity_at(ctx, ctx.q[S]));
         let mut r = [0.0; 4];
         let x = self.state(ctx.q);
         let (pl, pr) = self.profile_points(&x);
@@ -331,7 +350,7 @@ impl Constraint for KecConstraint {
         c[..4].copy_from_slice(&r);
     }
     fn jacobian_in_place(&mut self, ctx: &ConstraintContext, jac: &mut [f64]) {
-        let irr = ctx.track.irregularities().at(ctx.q[S]);
+        let irr = self.irregularity_at(ctx, ctx.q[S]);
         let mut j4 = nalgebra::Matrix4::zeros();
         let x = self.state(ctx.q);
         let (pl, pr) = self.profile_points(&x);
@@ -354,7 +373,7 @@ impl Constraint for KecConstraint {
         _scratch: &mut ConstraintScratch,
         gamma: &mut [f64],
     ) {
-        let irr = ctx.track.irregularities().at(ctx.q[S]);
+        let irr = self.irregularity_at(ctx, ctx.q[S]);
         let x = self.state(ctx.q);
         let xd = KecState {
             zbar: ctx.qdot[Z],
@@ -951,6 +970,51 @@ mod tests {
                 assert_eq!(jac[i + SL * 4], j4[(i, 2)]);
                 assert_eq!(jac[i + SR * 4], j4[(i, 3)]);
             }
+        }
+    }
+
+    /// The cached irregularity lookup gives the residual, Jacobian and gamma
+    /// of a fresh lookup at every `s`, in any order of evaluations.
+    #[test]
+    fn irregularity_cache_matches_fresh_lookups() {
+        let ws = wheelset();
+        let grid: Vec<f64> = (0..21).map(|i| i as f64).collect();
+        let wave: Vec<f64> = grid.iter().map(|s| 1e-3 * (0.7 * s).sin()).collect();
+        let irr = wheel_rail::irregularity::RailIrregularities::from_table(
+            &grid,
+            [Some(&wave), Some(&wave), None, Some(&wave)],
+        )
+        .unwrap();
+        let mut track = Track::straight();
+        track.set_irregularities(irr);
+        let mut c = KecConstraint::new("kec", BodyHandle(0), ws.clone(), 1e-3);
+        let mut fresh = KecConstraint::new("kec", BodyHandle(0), ws, 1e-3);
+        let qd = [10.0, 0.05, 0.01, 0.02, 21.0, 0.03, -0.06, -0.04];
+        for s in [3.2, 3.2, 7.9, 3.2, 11.05, 11.05] {
+            let q = [s, 1.2e-3, 0.46 + 1e-4, 2e-4, 0.3, 0.01, -2.1e-3, -1.9e-3];
+            let ctx = ConstraintContext {
+                t: 0.0,
+                q: &q,
+                qdot: &qd,
+                track: &track,
+            };
+            fresh.irregularity = None;
+            let (mut r, mut rf) = ([0.0; 4], [0.0; 4]);
+            c.residual_in_place(&ctx, &mut r);
+            fresh.residual_in_place(&ctx, &mut rf);
+            assert_eq!(r, rf);
+            fresh.irregularity = None;
+            let (mut j, mut jf) = ([0.0; 32], [0.0; 32]);
+            c.jacobian_in_place(&ctx, &mut j);
+            fresh.jacobian_in_place(&ctx, &mut jf);
+            assert_eq!(j, jf);
+            assert_ne!(j[0], 0.0, "the irregularity's slope enters the s column");
+            fresh.irregularity = None;
+            let mut scratch = ConstraintScratch::default();
+            let (mut g, mut gf) = ([0.0; 4], [0.0; 4]);
+            c.gamma_in_place(&ctx, &mut scratch, &mut g);
+            fresh.gamma_in_place(&ctx, &mut scratch, &mut gf);
+            assert_eq!(g, gf);
         }
     }
 
