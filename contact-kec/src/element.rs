@@ -632,9 +632,14 @@ impl KecCreepForce {
     pub fn evaluate(&self, ctx: &ForceContext) -> Result<KecContactState, KecError> {
         let mut out = [[None; 2]; 2];
         let mut normal = KecNormalForces::empty();
-        let (kec, multipliers) = self.evaluate_with(ctx, &mut normal, &mut |side, slot, pc| {
-            out[side][slot] = Some(*pc);
-        })?;
+        // A copy of the shape cache: an evaluation for outputs (or a test)
+        // reads the shapes the dynamics kept but leaves them as they are, so
+        // the output interval does not change the forces.
+        let cache = self.shape_cache.clone();
+        let (kec, multipliers) =
+            self.evaluate_with(ctx, &cache, &mut normal, &mut |side, slot, pc| {
+                out[side][slot] = Some(*pc);
+            })?;
         Ok(KecContactState {
             kec,
             normal,
@@ -651,6 +656,7 @@ impl KecCreepForce {
     fn evaluate_with(
         &self,
         ctx: &ForceContext,
+        shape_cache: &[[Cell<Option<CachedShape>>; 2]; 2],
         normal: &mut KecNormalForces,
         visit: &mut impl FnMut(usize, usize, &PointCreep),
     ) -> Result<(KecState, [f64; 4]), KecError> {
@@ -682,7 +688,7 @@ impl KecCreepForce {
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = ctx.kinematics(b).rotation_without_pitch;
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
-            let slots = &self.shape_cache[k];
+            let slots = &shape_cache[k];
             self.point_creep(ctx, &w.tread_point, w.tread, &a_i, &slots[0], &mut |pc| {
                 visit(k, 0, pc)
             })?;
@@ -766,7 +772,7 @@ impl ForceElement for KecCreepForce {
             .normal_scratch
             .take()
             .unwrap_or_else(|| Box::new(KecNormalForces::empty()));
-        let r = self.evaluate_with(ctx, &mut normal, &mut |_, _, pc| {
+        let r = self.evaluate_with(ctx, &self.shape_cache, &mut normal, &mut |_, _, pc| {
             let (f, m) = pc.forces.to_common_frame(&pc.frame);
             out.add_force_at_offset(b, &pc.arm, &f);
             out.add_torque(b, &m);
