@@ -18,7 +18,8 @@
 //! 4. creepages from the wheel's rigid-body motion at the deepest wheel
 //!    point, i.e. on the undeformed wheel surface ([`Creepages`], patch frame
 //!    from the rail normal and the track X direction), and Polach forces
-//!    ([`PolachCreep`]). Not at the mid-point: its radius r - delta/2 would
+//!    ([`wheel_rail::creep::PolachCreep`] through the shared [`PatchLaw`]).
+//!    Not at the mid-point: its radius r - delta/2 would
 //!    add a longitudinal creepage delta/(2r) (~1e-4 at elastic-1) that
 //!    differs between the wheels with their loads; that coupling made a
 //!    free wheelset on straight track unstable (tests/curve_run.rs);
