@@ -130,11 +130,27 @@ impl KecCounters {
 /// `KecWheelset`, each evaluated by its constraint and its force element).
 const POINT_CACHE_LEN: usize = 4;
 
-/// The last [`POINT_CACHE_LEN`] `(s^k bits, point)` of each side, round robin.
-#[derive(Debug, Default)]
+/// The last [`POINT_CACHE_LEN`] `(s^k bits, point)` of each side, round
+/// robin. Every entry is a real evaluation
+/// (filled at construction with the centred position's), so a lookup needs
+/// no validity test.
+#[derive(Debug)]
 struct PointCache {
-    entries: [[Option<(u64, ProfilePoint)>; POINT_CACHE_LEN]; 2],
+    entries: [[(u64, ProfilePoint); POINT_CACHE_LEN]; 2],
     next: [usize; 2],
+}
+
+impl PointCache {
+    fn new(left: &EquivalentProfile, right: &EquivalentProfile) -> Self {
+        let entry = |p: &EquivalentProfile| {
+            let s = p.s_centre();
+            [(s.to_bits(), p.eval(s)); POINT_CACHE_LEN]
+        };
+        Self {
+            entries: [entry(left), entry(right)],
+            next: [0; 2],
+        }
+    }
 }
 
 /// A wheelset's KEC contact: left and right equivalent profiles, r0 and L.
@@ -167,13 +183,14 @@ impl KecWheelset {
                 expected: "the same r0 and L as the left profile (build both from one table)",
             });
         }
+        let points = Mutex::new(PointCache::new(&left, &right));
         Ok(Self {
             left,
             right,
             r0,
             lateral_datum,
             counters: KecCounters::default(),
-            points: Mutex::new(PointCache::default()),
+            points,
         })
     }
 
@@ -185,14 +202,12 @@ impl KecWheelset {
         let mut cache = self.points.lock().unwrap_or_else(|e| e.into_inner());
         let mut get = |k: usize, s: f64, prof: &EquivalentProfile| {
             let bits = s.to_bits();
-            for (b, p) in cache.entries[k].iter().flatten() {
-                if *b == bits {
-                    return *p;
-                }
+            if let Some((_, p)) = cache.entries[k].iter().find(|(b, _)| *b == bits) {
+                return *p;
             }
             let p = prof.eval(s);
             let slot = cache.next[k];
-            cache.entries[k][slot] = Some((bits, p));
+            cache.entries[k][slot] = (bits, p);
             cache.next[k] = (slot + 1) % POINT_CACHE_LEN;
             p
         };

@@ -406,12 +406,14 @@ impl HertzGeometry {
     }
 
     /// Hertz's length scale `L = [3 N / (4 E* (A+B))]^(1/3)`, m.
+    #[inline]
     fn length_scale(&self, normal_force: f64, e_star: f64) -> f64 {
         (3.0 * normal_force / (4.0 * e_star * (self.a_coef + self.b_coef))).cbrt()
     }
 
     /// The loaded contact for normal force `normal_force` (N, >= 0) and
     /// contact modulus `e_star` (Pa, [`contact_modulus`]). Allocation-free.
+    #[inline]
     pub fn contact(&self, normal_force: f64, e_star: f64) -> HertzContact {
         let n_pos = normal_force.max(0.0);
         let l = self.length_scale(n_pos, e_star);

@@ -192,6 +192,7 @@ impl PolachInput {
     /// The input for a Hertz contact patch (normal force and semi-axes from
     /// `contact`), creepages, rolling speed V (m/s) and the combined creep
     /// material `(G in Pa, nu)` (see [`crate::hertz::combined_creep_material`]).
+    #[inline]
     pub fn from_hertz(
         contact: &crate::hertz::HertzContact,
         creepages: Creepages,
@@ -296,6 +297,7 @@ impl PolachCreep {
     /// them: the spin correction `ks` and the ellipse perimeter (an AGM
     /// iteration) are per Hertz shape, not per normal force. Agrees with
     /// [`PolachCreep::forces_with_coefficients`] to rounding.
+    #[inline]
     pub fn forces_with_shape(
         &self,
         input: &PolachInput,
@@ -312,6 +314,7 @@ impl PolachCreep {
 
     /// Polach's law with the spin correction `ks` and the patch perimeter
     /// (m) given; `input` has positive Q, a, b.
+    #[inline]
     fn forces_impl(
         &self,
         input: &PolachInput,
