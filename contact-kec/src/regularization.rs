@@ -103,6 +103,7 @@ impl TwoPointZone {
     }
 
     /// Regularised lookup if `s` lies in this zone.
+    #[inline]
     pub(crate) fn lookup(&self, s: f64, jump: &ContactJump, index: usize) -> Option<RealContact> {
         let x = self.toward_tread * (s - self.s_jump);
         if !(0.0..=self.forbidden_length + self.approach_length).contains(&x) {
