@@ -81,6 +81,7 @@ impl HermiteBranch {
 
     /// Value, first and second derivative at `t`; linear extrapolation
     /// outside the knots. O(log n), no allocation.
+    #[inline]
     pub(crate) fn eval(&self, t: f64) -> (f64, f64, f64) {
         let n = self.x.len();
         if t < self.x[0] {
@@ -112,6 +113,7 @@ impl HermiteBranch {
     /// neighbours before the binary search: the same index (the knots are
     /// strictly increasing, so the interval holding `t` is unique), O(1)
     /// for a slowly moving `t`.
+    #[inline]
     pub(crate) fn interval(&self, t: f64) -> usize {
         let x = &self.x;
         let last = x.len().saturating_sub(2);

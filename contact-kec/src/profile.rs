@@ -136,11 +136,13 @@ impl RealPoint {
     /// change is at most `dtheta / 1.5` of the table's own error (S1002/UIC60
     /// at 0.02 mm of y: dtheta up to 100 mrad in the last interval before
     /// the flank jump, 8e-5 rad against 1.3e-3 rad; below 12 mrad elsewhere).
+    #[inline]
     pub fn lerp_adjacent(a: &RealPoint, b: &RealPoint, t: f64) -> RealPoint {
         let n = a.normal + (b.normal - a.normal) * t;
         Self::lerp_with_normal(a, b, t, n / n.norm())
     }
 
+    #[inline]
     fn lerp_with_normal(a: &RealPoint, b: &RealPoint, t: f64, normal: Vector2<f64>) -> RealPoint {
         RealPoint {
             y: a.y + t * (b.y - a.y),
@@ -558,6 +560,7 @@ impl EquivalentProfile {
 
     /// f^k with its kinks rounded (what the KEC constraint uses), O(log n),
     /// no allocation. Linear extrapolation beyond the tabulated range.
+    #[inline]
     pub fn eval(&self, s: f64) -> ProfilePoint {
         let b = self.branch_index(s);
         let mut p = {
@@ -611,6 +614,7 @@ impl EquivalentProfile {
 
     /// The unregularised Eq. 10 correspondence: the real contact point for
     /// s^k, jumping at each [`ContactJump`]. O(log n).
+    #[inline]
     pub fn real_contact_raw(&self, s: f64) -> RealPoint {
         let br = &self.branches[self.branch_index(s)];
         let x = &br.spline.x;
@@ -621,6 +625,7 @@ impl EquivalentProfile {
 
     /// The regularised Eq. 10 correspondence of Sect. 5.1 / Fig. 10. O(log n)
     /// plus a scan over this wheel's (few) jumps; no allocation.
+    #[inline]
     pub fn real_contact(&self, s: f64) -> RealContact {
         for (j, z) in self.zones.iter().enumerate() {
             if let Some(c) = z.lookup(s, &self.jumps[j], j) {
