@@ -178,6 +178,17 @@ impl PrincipalCurvatures {
             0.5 * (self.wheel_lateral + self.rail_lateral),
         )
     }
+
+    /// These curvatures with Hertz's lateral relative curvature
+    /// `B = (wheel_lateral + rail_lateral) / 2` raised to at least `min_b`
+    /// (1/m) through the rail's lateral curvature (the floor of
+    /// [`crate::creep::CreepSettings::min_relative_lateral_curvature`]).
+    pub fn with_lateral_floor(mut self, min_b: f64) -> Self {
+        if 0.5 * (self.wheel_lateral + self.rail_lateral) < min_b {
+            self.rail_lateral = 2.0 * min_b - self.wheel_lateral;
+        }
+        self
+    }
 }
 
 /// Complete elliptic integrals of the first and second kind, `(K(k), E(k))`,
@@ -395,12 +406,14 @@ impl HertzGeometry {
     }
 
     /// Hertz's length scale `L = [3 N / (4 E* (A+B))]^(1/3)`, m.
+    #[inline]
     fn length_scale(&self, normal_force: f64, e_star: f64) -> f64 {
         (3.0 * normal_force / (4.0 * e_star * (self.a_coef + self.b_coef))).cbrt()
     }
 
     /// The loaded contact for normal force `normal_force` (N, >= 0) and
     /// contact modulus `e_star` (Pa, [`contact_modulus`]). Allocation-free.
+    #[inline]
     pub fn contact(&self, normal_force: f64, e_star: f64) -> HertzContact {
         let n_pos = normal_force.max(0.0);
         let l = self.length_scale(n_pos, e_star);
