@@ -44,6 +44,7 @@
 //! * [`options`], [`stats`], [`error`]: what every integrator shares.
 //! * [`ndf`]: variable-order NDF/BDF after Shampine and Reichelt (ode15s).
 //! * [`dopri`]: explicit Dormand-Prince 5(4), the ode45 analogue.
+//! * [`stability`]: absolute stability of the NDF orders on the Jacobian's modes.
 //! * [`linalg`], [`jacobian`]: dense/sparse LU and grouped finite-difference Jacobians.
 //! * [`test_models`]: model problems with known answers.
 //!
@@ -58,6 +59,7 @@ pub mod linalg;
 pub mod ndf;
 pub mod options;
 pub mod problem;
+pub mod stability;
 pub mod stats;
 pub mod test_models;
 

@@ -68,6 +68,7 @@ use crate::jacobian::FdJacobian;
 use crate::linalg::{CscPattern, DenseLu, SparseLu};
 use crate::options::{LinearSolverChoice, SolverOptions};
 use crate::problem::{OdeProblem, RhsError, SparsityPattern};
+use crate::stability::stable_step;
 use crate::stats::Stats;
 
 /// Highest order supported.
@@ -190,6 +191,14 @@ pub struct Ndf<P> {
     typical: Vec<f64>,
     /// The iteration matrix `I - c J` and its Jacobian/LU reuse state.
     reuse: IterationMatrix,
+    /// `κ_k` of the formulas in use (NDF or BDF).
+    kappa: [f64; MAX_ORDER + 2],
+    /// Largest step at which order `k` is absolutely stable on the modes of
+    /// the current Jacobian (`INFINITY`: no limit, or not computed).
+    stable_h: [f64; MAX_ORDER + 2],
+    /// Dense copy of a sparse Jacobian for its eigenvalues (empty unless
+    /// the sparse LU is used and `n <= stability_max_dim`).
+    jac_eig: Vec<f64>,
     /// Error estimate of the last accepted step if it was taken at
     /// `max_step` (infinite otherwise, or none yet).
     last_error: f64,
@@ -313,6 +322,13 @@ impl<P: OdeProblem> Ndf<P> {
                 first_iteration_accepts: 0,
             },
             last_error: f64::INFINITY,
+            kappa,
+            stable_h: [f64::INFINITY; MAX_ORDER + 2],
+            jac_eig: if use_sparse && !analytic && n <= opts.stability_max_dim {
+                vec![0.0; n * n]
+            } else {
+                Vec::new()
+            },
             t_stop: None,
             stats: Stats::default(),
             opts,
@@ -416,7 +432,50 @@ impl<P: OdeProblem> Ndf<P> {
         self.reuse.lu_valid = false;
         self.reuse.newton_rate = f64::NAN;
         self.last_error = f64::INFINITY;
+        self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
         Ok(())
+    }
+
+    /// Recomputes [`Ndf::stable_h`] from the eigenvalues of the Jacobian just
+    /// evaluated (module docs, "Stability-aware order choice"). Allocates
+    /// the Schur decomposition's work space: once per Jacobian, never per step.
+    fn update_stability_limits(&mut self) {
+        let n = self.n;
+        self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+        if n == 0 || n > self.opts.stability_max_dim || self.opts.max_order < 3 {
+            return;
+        }
+        let dense: &[f64] = match &self.reuse.linear {
+            Linear::Dense(_) => &self.reuse.jac,
+            Linear::Sparse(_) if !self.reuse.jac_dense.is_empty() => &self.reuse.jac_dense,
+            Linear::Sparse(lu) => {
+                let p = lu.pattern();
+                self.jac_eig.fill(0.0);
+                for j in 0..n {
+                    for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                        self.jac_eig[p.row_idx[k] + j * n] = self.reuse.jac[k];
+                    }
+                }
+                &self.jac_eig
+            }
+        };
+        let m = nalgebra::DMatrix::from_column_slice(n, n, dense);
+        let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n) else {
+            return;
+        };
+        let eigenvalues = schur.complex_eigenvalues();
+        for k in 3..=self.opts.max_order {
+            self.stable_h[k] = stable_step(k, self.kappa[k], eigenvalues.iter().copied());
+        }
+    }
+
+    /// The highest order `<= k` that is absolutely stable at step `h` on the
+    /// current Jacobian's modes (orders 1 and 2 always are).
+    fn stable_order(&self, k: usize, h: f64) -> usize {
+        (3..=k)
+            .rev()
+            .find(|&q| h <= self.stable_h[q])
+            .unwrap_or(k.min(2))
     }
 
     #[inline]
@@ -680,6 +739,7 @@ impl<P: OdeProblem> Ndf<P> {
                 }
                 self.reuse.jac_valid = true;
                 self.reuse.jac_current = true;
+                self.update_stability_limits();
                 self.reuse.lu_valid = false;
             }
             let stale_c = (c / self.reuse.c_lu - 1.0).abs() > self.opts.refactor_threshold;
@@ -742,6 +802,13 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
             let t = self.t;
             let min_step = 16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
             let mut h = self.h.min(self.opts.max_step);
+            let stable = self.stable_order(self.order, h);
+            if stable < self.order {
+                // A new Jacobian showed a mode this order amplifies at this step.
+                self.order = stable;
+                self.n_equal_steps = 0;
+                self.stats.stability_limits += 1;
+            }
             let mut t_new = t + h;
             let mut hits_stop = false;
             // Stretch by up to 1% (never past max_step) rather than leave a sliver step.
@@ -900,9 +967,26 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                         e.powf(-1.0 / p)
                     }
                 };
-                let f_m = fac(err_m, k as f64);
-                let f_0 = fac(err, k as f64 + 1.0);
-                let f_p = fac(err_p, k as f64 + 2.0);
+                // Each order's step is capped at its stability limit when that
+                // is below max_step (above it the cap would never bind, and
+                // the factors are compared as ode15s does).
+                let mut capped = false;
+                let max_step = self.opts.max_step;
+                let mut cap = |f: f64, q: usize| {
+                    let limit = self.stable_h[q] / (safety * h);
+                    if self.stable_h[q] < max_step && f > limit {
+                        capped = true;
+                        limit
+                    } else {
+                        f
+                    }
+                };
+                let f_m = cap(fac(err_m, k as f64), k - 1);
+                let f_0 = cap(fac(err, k as f64 + 1.0), k);
+                let f_p = cap(fac(err_p, k as f64 + 2.0), (k + 1).min(MAX_ORDER + 1));
+                if capped {
+                    self.stats.stability_limits += 1;
+                }
                 let (mut best, mut delta) = (f_0, 0isize);
                 if f_m > best {
                     best = f_m;

@@ -71,6 +71,13 @@ pub struct SolverOptions {
     pub linear_solver: LinearSolverChoice,
     /// Smallest dimension for which [`LinearSolverChoice::Auto`] picks the sparse LU.
     pub sparse_min_dim: usize,
+    /// Largest dimension for which the NDF computes the eigenvalues of each
+    /// new Jacobian and keeps orders 3-5 within their absolute stability on
+    /// its damped oscillatory modes ([`crate::stability`]; a dense Schur
+    /// decomposition, about `25 n^3` flops per Jacobian); `0` turns the
+    /// stability-aware order choice off (ode15s's choice, limited only by
+    /// [`SolverOptions::max_order`]).
+    pub stability_max_dim: usize,
 }
 
 impl Default for SolverOptions {
@@ -87,6 +94,7 @@ impl Default for SolverOptions {
             refactor_threshold: 0.3,
             linear_solver: LinearSolverChoice::Auto,
             sparse_min_dim: 120,
+            stability_max_dim: 200,
         }
     }
 }

@@ -23,4 +23,8 @@ pub struct Stats {
     pub recoverable_rhs_failures: u64,
     /// Accepted steps whose state the problem corrected in `step_accepted`.
     pub projections: u64,
+    /// Order choices of the NDF limited by absolute stability on the
+    /// Jacobian's modes (an order lowered, or a higher order's step capped,
+    /// [`crate::stability`]).
+    pub stability_limits: u64,
 }

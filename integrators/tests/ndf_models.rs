@@ -221,15 +221,35 @@ fn stiff_damped_oscillator() {
     assert!(y[1].abs() < 1e-6, "v {:e}", y[1]);
     assert!(st.steps < 2600, "{st:?}");
 
-    // At max order 5 the step control settles into the known limit cycle of
-    // BDF/NDF orders >= 3, whose stability regions miss part of the
-    // imaginary axis (Shampine and Reichelt §2.1): the position stays within
-    // atol of the equilibrium but the velocity keeps a residual oscillation
-    // of ~1e-4 m/s (ode15s does the same; use max_order = 2 for such modes).
+    // At max order 5 without the stability-aware order choice the step
+    // control settles into the known limit cycle of BDF/NDF orders >= 3,
+    // whose stability regions miss part of the imaginary axis (Shampine and
+    // Reichelt §2.1): the position stays within atol of the equilibrium but
+    // the velocity keeps a residual oscillation (ode15s does the same; its
+    // users set MaxOrder = 2 for such modes).
     o.max_order = 5;
-    let (y, st5, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o);
+    o.stability_max_dim = 0;
+    let (y, st5_off, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o.clone());
     assert!((y[0] - osc.equilibrium()).abs() < 1e-6, "x {:e}", y[0]);
-    assert!(st5.steps > st.steps, "order 5 {st5:?} vs order 2 {st:?}");
+    assert!(
+        st5_off.steps > st.steps,
+        "order 5 {st5_off:?} vs order 2 {st:?}"
+    );
+    assert_eq!(st5_off.stability_limits, 0);
+
+    // With it (the default), orders 3-5 are used only at steps where they
+    // are stable on the oscillator's mode (-95 +- 3161i 1/s): the run
+    // settles as at max order 2 and takes no more steps.
+    o.stability_max_dim = SolverOptions::default().stability_max_dim;
+    let (y, st5, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o);
+    assert!((y[0] - osc.equilibrium()).abs() < 1e-9, "x {:e}", y[0]);
+    assert!(y[1].abs() < 1e-6, "v {:e}", y[1]);
+    assert!(st5.stability_limits > 0, "{st5:?}");
+    assert!(st5.steps <= st.steps, "order 5 {st5:?} vs order 2 {st:?}");
+    assert!(
+        st5.rejected_steps < st5_off.rejected_steps,
+        "{st5:?} vs {st5_off:?}"
+    );
 }
 
 /// Work-precision at fixed maximum order: log(error) against log(steps) has
