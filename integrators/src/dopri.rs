@@ -9,50 +9,76 @@
 
 use crate::error::IntegratorError;
 use crate::integrator::{
-    Integrator, StepOutcome, check_len, count_failure, eval_rhs, hairer_initial_step,
+    Integrator, StepOutcome, check_len, check_start, count_failure, eval_rhs, hairer_initial_step,
 };
 use crate::options::SolverOptions;
 use crate::problem::{OdeProblem, RhsError};
 use crate::stats::Stats;
 
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-// Difference of the 5th- and 4th-order weights (error estimate).
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense-output weights (Hairer, Norsett, Wanner I, II.6, DOPRI5 `contd5`).
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
+/// The Butcher tableau of DOPRI5 (Dormand and Prince 1980; Hairer, Norsett,
+/// Wanner I, Table II.5.2): nodes `c_s` and, in row `s - 1`, the coefficients
+/// `a_{s,1..s}` of stage `s` (0-based; the last row is the 5th-order
+/// solution's weights `b`, whose stage 7 is the next step's first, FSAL).
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 6] = [
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// Difference of the 5th- and 4th-order weights (error estimate), per stage.
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+/// Dense-output weights (Hairer, Norsett, Wanner I, II.6, DOPRI5 `contd5`), per stage.
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+/// `out[i] = Σ_j w_j k_j[i]` over the stages given, in stage order.
+fn combine(w: &[f64], k: &[Vec<f64>], out: &mut [f64]) {
+    out.fill(0.0);
+    for (wj, kj) in w.iter().zip(k) {
+        for (o, v) in out.iter_mut().zip(kj) {
+            *o += wj * v;
+        }
+    }
+}
 
 const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
@@ -91,9 +117,7 @@ impl<P: OdeProblem> DormandPrince<P> {
         x0: &[f64],
         opts: SolverOptions,
     ) -> Result<Self, IntegratorError> {
-        let n = problem.dim();
-        opts.validate(n)?;
-        check_len("x0", n, x0.len())?;
+        let n = check_start(&problem, x0, &opts)?;
         let z = || vec![0.0; n];
         let mut s = Self {
             atol: opts.atol.to_vec(n),
@@ -188,56 +212,40 @@ impl<P: OdeProblem> DormandPrince<P> {
     /// The six stages after the first, into `k[1..7]` and `x_new`.
     /// Returns `Ok(Err(reason))` on a recoverable RHS failure.
     fn stages(&mut self, h: f64) -> Result<Result<(), String>, IntegratorError> {
-        let n = self.n;
         let t = self.t;
-        let x = &self.x;
-        let xs = &mut self.x_stage;
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
-        macro_rules! eval {
-            ($tt:expr, $out:expr) => {
-                if let Err(r) = eval_rhs(&mut self.problem, &mut self.stats, $tt, xs, $out)? {
-                    return Ok(Err(r));
-                }
+        for stage in 1..7 {
+            let (done, rest) = self.k.split_at_mut(stage);
+            let xs = if stage < 6 {
+                &mut self.x_stage
+            } else {
+                &mut self.x_new
             };
-        }
-        for i in 0..n {
-            xs[i] = x[i] + h * A21 * k1[i];
-        }
-        eval!(t + C2 * h, k2);
-        for i in 0..n {
-            xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        eval!(t + C3 * h, k3);
-        for i in 0..n {
-            xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        eval!(t + C4 * h, k4);
-        for i in 0..n {
-            xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        eval!(t + C5 * h, k5);
-        for i in 0..n {
-            xs[i] =
-                x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        eval!(t + h, k6);
-        for i in 0..n {
-            self.x_new[i] =
-                x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        }
-        let xs = &self.x_new;
-        if let Err(r) = eval_rhs(&mut self.problem, &mut self.stats, t + h, xs, k7)? {
-            return Ok(Err(r));
+            combine(&A[stage - 1][..stage], done, xs);
+            for (s, x) in xs.iter_mut().zip(&self.x) {
+                *s = x + h * *s;
+            }
+            let xs: &[f64] = xs;
+            if let Err(r) = eval_rhs(
+                &mut self.problem,
+                &mut self.stats,
+                t + C[stage] * h,
+                xs,
+                &mut rest[0],
+            )? {
+                return Ok(Err(r));
+            }
         }
         Ok(Ok(()))
     }
 
     fn error_norm(&self, h: f64) -> f64 {
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
         let mut s = 0.0;
         for i in 0..self.n {
-            let e =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let mut e = 0.0;
+            for (w, k) in E.iter().zip(&self.k) {
+                e += w * k[i];
+            }
+            let e = h * e;
             let sc = self.atol[i] + self.opts.rtol * self.x[i].abs().max(self.x_new[i].abs());
             let r = e / sc;
             s += r * r;
@@ -283,8 +291,9 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
                         };
                         // Dense output of this step, before the state moves on.
                         {
-                            let [k1, _, k3, k4, k5, k6, k7] = &self.k;
+                            let [k1, .., k7] = &self.k;
                             let [r1, r2, r3, r4, r5] = &mut self.rcont;
+                            combine(&D, &self.k, r5);
                             for i in 0..self.n {
                                 let ydiff = self.x_new[i] - self.x[i];
                                 let bspl = h * k1[i] - ydiff;
@@ -292,13 +301,7 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
                                 r2[i] = ydiff;
                                 r3[i] = bspl;
                                 r4[i] = ydiff - h * k7[i] - bspl;
-                                r5[i] = h
-                                    * (D1 * k1[i]
-                                        + D3 * k3[i]
-                                        + D4 * k4[i]
-                                        + D5 * k5[i]
-                                        + D6 * k6[i]
-                                        + D7 * k7[i]);
+                                r5[i] *= h;
                             }
                         }
                         std::mem::swap(&mut self.x, &mut self.x_new);

@@ -171,6 +171,20 @@ pub(crate) fn wrms_norm(v: &[f64], w: &[f64]) -> f64 {
 }
 
 /// Checks `x` has the problem's length.
+/// The checks every integrator's constructor makes: the options against the
+/// problem's dimension and the length of the initial state. Returns the
+/// dimension.
+pub(crate) fn check_start<P: OdeProblem>(
+    problem: &P,
+    x0: &[f64],
+    opts: &crate::options::SolverOptions,
+) -> Result<usize, IntegratorError> {
+    let n = problem.dim();
+    opts.validate(n)?;
+    check_len("x0", n, x0.len())?;
+    Ok(n)
+}
+
 pub(crate) fn check_len(
     what: &'static str,
     expected: usize,

@@ -61,8 +61,8 @@
 
 use crate::error::IntegratorError;
 use crate::integrator::{
-    Integrator, StepOutcome, check_finite, check_len, count_failure, eval_rhs, hairer_initial_step,
-    wrms_norm,
+    Integrator, StepOutcome, check_finite, check_len, check_start, count_failure, eval_rhs,
+    hairer_initial_step, wrms_norm,
 };
 use crate::jacobian::FdJacobian;
 use crate::linalg::{CscPattern, DenseLu, SparseLu};
@@ -216,9 +216,7 @@ impl<P: OdeProblem> Ndf<P> {
         x0: &[f64],
         opts: SolverOptions,
     ) -> Result<Self, IntegratorError> {
-        let n = problem.dim();
-        opts.validate(n)?;
-        check_len("x0", n, x0.len())?;
+        let n = check_start(&problem, x0, &opts)?;
         let pattern = problem.sparsity();
         if let Some(p) = &pattern {
             check_len("sparsity pattern", n, p.n)?;
