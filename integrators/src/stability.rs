@@ -44,7 +44,7 @@ fn characteristic_polynomial(k: usize, kappa: f64, z: C) -> [C; MAX_DEGREE + 1] 
         let mut binom = 1.0;
         for j in 0..=m {
             // (ζ - 1)^m = Σ_j C(m, j) ζ^j (-1)^{m-j}
-            let sign = if (m - j) % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if (m - j).is_multiple_of(2) { 1.0 } else { -1.0 };
             c[j + d - m].re += weight * binom * sign;
             binom = binom * (m - j) as f64 / (j + 1) as f64;
         }
