@@ -30,6 +30,31 @@
 //! are lifted (only the predicted-error test remains): the bogie runs of the
 //! paper, capped at 0.5 ms, then cost 1.04 RHS evaluations per step.
 //!
+//! # Stability-aware order choice
+//!
+//! Orders 3-5 are not A-stable: a stiff, lightly damped oscillatory mode
+//! `λ` of the Jacobian can lie, at `z = hλ`, where the formula amplifies it
+//! although the exact solution decays ([`crate::stability`]). The error test
+//! then rejects steps until `h` sits at the order's stability boundary, and
+//! ode15s (whose users set `MaxOrder = 2` for such problems) does the same.
+//! Here, after every Jacobian evaluation with `n <=`
+//! [`SolverOptions::stability_max_dim`], the eigenvalues of `J` give for each
+//! order `q = 3..=max_order` the largest step `h_q` at which the order is
+//! absolutely stable on every damped oscillatory mode (damping ratio above
+//! [`crate::stability::MIN_DAMPING_RATIO`]; real and growing modes set no
+//! limit). The order selection caps each candidate order's step at its
+//! `h_q` when that is below `max_step` (so the choice is unchanged where no
+//! limit binds), and a step about to be taken at an order that is unstable
+//! at its `h` (a new Jacobian showed the mode) drops to the highest stable
+//! order; [`Stats::stability_limits`] counts both.
+//! Measured: the bogie with the elastic-2 contact (`λ ≈ -54 + 2373i` 1/s,
+//! NDF3 amplifies it by 1.078 per step at 0.5 ms) went from 28 908 steps,
+//! 3 787 rejections and 2.30 RHS per step (orders 3-4 at 0.2 ms) to 16 035
+//! steps, 10 rejections and 1.11 RHS per step (orders 1-2 at 0.5 ms), with
+//! the stationary values equal to those of an rtol = 1e-5 run to the printed
+//! digits; the KEC and elastic-1 bogie runs, whose limits lie beyond
+//! `max_step`, are bit-identical.
+//!
 //! # Choices that differ from ode15s
 //!
 //! Read off ode15s (MATLAB R2004-era `funfun/ode15s.m`, as described by
@@ -45,6 +70,7 @@
 //! | Newton test | at most 4 iterations; converged when `rate/(1-rate) |del|_inf <= 0.5 rtol` (first iteration with the old rate: `0.05 rtol`); slow when `|del| > 0.9 |del_old|` | SciPy's tolerance `max(10 eps/rtol, min(0.03, sqrt(rtol)))` on the RMS norm; `max_newton_iterations` (4); first-iteration acceptance as described above | consistent with the RMS error norm |
 //! | LU refactorisation | at every change of `h` or `k` | when `c = h/alpha_k` moved by more than `refactor_threshold` (CVODE) | fewer LU factorisations at the paper's capped steps |
 //! | Jacobian | re-evaluated after a Newton failure with a stale `J` | the same | - |
+//! | order | at most `MaxOrder` | at most `max_order`, and orders 3-5 only where absolutely stable on the damped oscillatory modes of `J` (above) | a stiff, lightly damped mode otherwise pins the step at the order's stability boundary |
 //!
 //! Consequences for the paper's cases (all steps at the 0.5 ms maximum step
 //! of Sect. 7.5): the error control rarely acts, so the step counts are set
@@ -154,7 +180,8 @@ struct IterationMatrix {
 }
 
 /// ode15s-class NDF/BDF integrator. Every work array is allocated in
-/// [`Ndf::new`]; steps allocate nothing.
+/// [`Ndf::new`]; steps allocate nothing, except the eigenvalue analysis of a
+/// new Jacobian (a Schur decomposition, at Jacobian evaluations only).
 #[derive(Debug)]
 pub struct Ndf<P> {
     problem: P,

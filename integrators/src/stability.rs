@@ -94,8 +94,8 @@ const RAY_RATIO: f64 = 1.02;
 
 /// Largest `r` such that the order-`k` formula is stable at `z = r e^{iφ}`
 /// for all `0 < r' <= r`, where `e^{iφ}` is the direction of `lambda`
-/// (`f64::INFINITY` when it is stable on the whole ray up to [`RAY_MAX`]).
-/// Rays are sampled geometrically (2 % apart) from [`RAY_MIN`] and the first
+/// (`f64::INFINITY` when it is stable on the whole ray up to `RAY_MAX` = 50).
+/// Rays are sampled geometrically (2 % apart) from `RAY_MIN` = 1e-4 and the first
 /// loss of stability is bisected; an unstable stretch narrower than the
 /// sampling is not seen.
 pub fn stable_radius(k: usize, kappa: f64, lambda: C) -> f64 {
@@ -130,6 +130,13 @@ pub fn stable_radius(k: usize, kappa: f64, lambda: C) -> f64 {
 /// Jacobian has a real part uncertain at about this level of `|λ|`.
 pub const MIN_DAMPING_RATIO: f64 = 1e-6;
 
+/// Half-angles (radians, from the negative real axis) of sectors inside the
+/// stability region of order `k` for the NDF and the BDF alike: the A(α)
+/// angles (NDF 80°, 66°, 51°; BDF 86°, 73°, 51.8°; Shampine and Reichelt,
+/// Table 1) less a margin. A mode inside the sector sets no limit, which
+/// spares the ray search for the well-damped modes (checked by a test).
+const STABLE_SECTOR_DEG: [f64; 6] = [90.0, 90.0, 90.0, 79.0, 65.0, 50.0];
+
 /// Largest step `h` at which the order-`k` formula is stable on every
 /// damped oscillatory eigenvalue in `eigenvalues` (those with `Im λ > 0` and
 /// damping ratio above [`MIN_DAMPING_RATIO`]; real and growing modes set no
@@ -139,6 +146,9 @@ pub fn stable_step(k: usize, kappa: f64, eigenvalues: impl Iterator<Item = C>) -
     for lambda in eigenvalues {
         let norm = lambda.norm();
         if !(lambda.im > 0.0 && norm.is_finite() && -lambda.re > MIN_DAMPING_RATIO * norm) {
+            continue;
+        }
+        if lambda.im.atan2(-lambda.re) <= STABLE_SECTOR_DEG[k].to_radians() {
             continue;
         }
         h = h.min(stable_radius(k, kappa, lambda) / norm);
@@ -210,6 +220,23 @@ mod tests {
                 }
                 assert!(best < 1e-4 * r.max(1.0), "k {k} lambda {lambda}: {best}");
             }
+        }
+    }
+
+    /// The sectors that [`stable_step`] skips are inside the stability
+    /// region: whole rays at their edge are stable.
+    #[test]
+    fn skipped_sectors_are_stable() {
+        for k in 3..=5 {
+            for kappa in [KAPPA_NDF[k], 0.0] {
+                let a = STABLE_SECTOR_DEG[k].to_radians();
+                let edge = C::from_polar(1.0, std::f64::consts::PI - a);
+                assert_eq!(stable_radius(k, kappa, edge), f64::INFINITY, "k {k}");
+            }
+            // Two degrees beyond the NDF's A(α) angle a ray is not.
+            let a = STABLE_SECTOR_DEG[k].to_radians() + 3f64.to_radians();
+            let beyond = C::from_polar(1.0, std::f64::consts::PI - a);
+            assert!(stable_radius(k, KAPPA_NDF[k], beyond).is_finite(), "k {k}");
         }
     }
 
