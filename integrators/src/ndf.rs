@@ -490,7 +490,12 @@ impl<P: OdeProblem> Ndf<P> {
         };
         let eigenvalues = schur.complex_eigenvalues();
         for k in 3..=self.opts.max_order {
-            self.stable_h[k] = stable_step(k, self.kappa[k], eigenvalues.iter().copied());
+            self.stable_h[k] = stable_step(
+                k,
+                self.kappa[k],
+                self.opts.max_step,
+                eigenvalues.iter().copied(),
+            );
         }
     }
 

@@ -90,22 +90,23 @@ const RAY_MIN: f64 = 1e-4;
 /// `|z| < 10` (their boundary loci).
 const RAY_MAX: f64 = 50.0;
 /// Ratio of successive samples along the ray.
-const RAY_RATIO: f64 = 1.02;
+const RAY_RATIO: f64 = 1.03;
 
 /// Largest `r` such that the order-`k` formula is stable at `z = r e^{iφ}`
 /// for all `0 < r' <= r`, where `e^{iφ}` is the direction of `lambda`
-/// (`f64::INFINITY` when it is stable on the whole ray up to `RAY_MAX` = 50).
-/// Rays are sampled geometrically (2 % apart) from `RAY_MIN` = 1e-4 and the first
-/// loss of stability is bisected; an unstable stretch narrower than the
-/// sampling is not seen.
-pub fn stable_radius(k: usize, kappa: f64, lambda: C) -> f64 {
+/// (`f64::INFINITY` when it is stable on the whole ray up to `r_max`, at
+/// most `RAY_MAX` = 50). Rays are sampled geometrically (3 % apart) from
+/// `RAY_MIN` = 1e-4 and the first loss of stability is bisected; an
+/// unstable stretch narrower than the sampling is not seen.
+pub fn stable_radius(k: usize, kappa: f64, lambda: C, r_max: f64) -> f64 {
+    let r_max = r_max.min(RAY_MAX);
     let dir = lambda / lambda.norm();
     let stable = |r: f64| is_stable(k, kappa, dir * r);
     if !stable(RAY_MIN) {
         return 0.0;
     }
     let mut lo = RAY_MIN;
-    while lo < RAY_MAX {
+    while lo < r_max {
         let hi = lo * RAY_RATIO;
         if !stable(hi) {
             let (mut a, mut b) = (lo, hi);
@@ -140,8 +141,9 @@ const STABLE_SECTOR_DEG: [f64; 6] = [90.0, 90.0, 90.0, 79.0, 65.0, 50.0];
 /// Largest step `h` at which the order-`k` formula is stable on every
 /// damped oscillatory eigenvalue in `eigenvalues` (those with `Im λ > 0` and
 /// damping ratio above [`MIN_DAMPING_RATIO`]; real and growing modes set no
-/// limit), `f64::INFINITY` if none limits it.
-pub fn stable_step(k: usize, kappa: f64, eigenvalues: impl Iterator<Item = C>) -> f64 {
+/// limit), `f64::INFINITY` if none limits it up to `h_max` (the largest
+/// step the integrator may take; the search stops there).
+pub fn stable_step(k: usize, kappa: f64, h_max: f64, eigenvalues: impl Iterator<Item = C>) -> f64 {
     let mut h = f64::INFINITY;
     for lambda in eigenvalues {
         let norm = lambda.norm();
@@ -151,7 +153,8 @@ pub fn stable_step(k: usize, kappa: f64, eigenvalues: impl Iterator<Item = C>) -
         if lambda.im.atan2(-lambda.re) <= STABLE_SECTOR_DEG[k].to_radians() {
             continue;
         }
-        h = h.min(stable_radius(k, kappa, lambda) / norm);
+        // A little beyond h_max, so that a limit just above it reads finite.
+        h = h.min(stable_radius(k, kappa, lambda, 1.1 * h_max * norm) / norm);
     }
     h
 }
@@ -179,7 +182,10 @@ mod tests {
         for k in 1..=2 {
             for &(re, im) in &[(-1e-3, 1.0), (-0.05, 30.0), (-2.0, 0.5), (-1.0, 0.0)] {
                 let lambda = C::new(re, im);
-                assert_eq!(stable_radius(k, KAPPA_NDF[k], lambda), f64::INFINITY);
+                assert_eq!(
+                    stable_radius(k, KAPPA_NDF[k], lambda, RAY_MAX),
+                    f64::INFINITY
+                );
             }
         }
     }
@@ -209,7 +215,7 @@ mod tests {
             let wide = if k >= 4 { 3 } else { 2 };
             let lambdas = [C::new(-54.2, 2373.2), C::new(-0.05, 1.0), C::new(-1.0, 4.0)];
             for &lambda in &lambdas[..wide] {
-                let r = stable_radius(k, kappa, lambda);
+                let r = stable_radius(k, kappa, lambda, RAY_MAX);
                 assert!(r.is_finite() && r > 0.0, "k {k} lambda {lambda}: {r}");
                 let z = lambda / lambda.norm() * r;
                 let mut best = f64::INFINITY;
@@ -231,12 +237,19 @@ mod tests {
             for kappa in [KAPPA_NDF[k], 0.0] {
                 let a = STABLE_SECTOR_DEG[k].to_radians();
                 let edge = C::from_polar(1.0, std::f64::consts::PI - a);
-                assert_eq!(stable_radius(k, kappa, edge), f64::INFINITY, "k {k}");
+                assert_eq!(
+                    stable_radius(k, kappa, edge, RAY_MAX),
+                    f64::INFINITY,
+                    "k {k}"
+                );
             }
             // Two degrees beyond the NDF's A(α) angle a ray is not.
             let a = STABLE_SECTOR_DEG[k].to_radians() + 3f64.to_radians();
             let beyond = C::from_polar(1.0, std::f64::consts::PI - a);
-            assert!(stable_radius(k, KAPPA_NDF[k], beyond).is_finite(), "k {k}");
+            assert!(
+                stable_radius(k, KAPPA_NDF[k], beyond, RAY_MAX).is_finite(),
+                "k {k}"
+            );
         }
     }
 
@@ -249,12 +262,20 @@ mod tests {
         let lambda = C::new(-54.2, 2373.2);
         assert!(!is_stable(3, KAPPA_NDF[3], lambda * 5e-4));
         assert!(is_stable(3, KAPPA_NDF[3], lambda * 2.1e-4));
-        let h3 = stable_step(3, KAPPA_NDF[3], [lambda, lambda.conj()].into_iter());
+        let h3 = stable_step(3, KAPPA_NDF[3], 5e-4, [lambda, lambda.conj()].into_iter());
+        // Beyond the largest step the search stops.
+        assert_eq!(
+            stable_step(3, KAPPA_NDF[3], 2e-4, [lambda].into_iter()),
+            f64::INFINITY
+        );
         assert!(h3 > 2.1e-4 && h3 < 3e-4, "{h3}");
-        let h2 = stable_step(2, KAPPA_NDF[2], [lambda].into_iter());
+        let h2 = stable_step(2, KAPPA_NDF[2], f64::INFINITY, [lambda].into_iter());
         assert_eq!(h2, f64::INFINITY);
         // A real or undamped eigenvalue sets no limit.
         let others = [C::new(-1e4, 0.0), C::new(0.0, 2000.0), C::new(5.0, 100.0)];
-        assert_eq!(stable_step(5, 0.0, others.into_iter()), f64::INFINITY);
+        assert_eq!(
+            stable_step(5, 0.0, f64::INFINITY, others.into_iter()),
+            f64::INFINITY
+        );
     }
 }
