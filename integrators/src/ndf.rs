@@ -37,20 +37,26 @@
 //! although the exact solution decays ([`crate::stability`]). The error test
 //! then rejects steps until `h` sits at the order's stability boundary, and
 //! ode15s (whose users set `MaxOrder = 2` for such problems) does the same.
-//! Here, after every Jacobian evaluation with `n <=`
-//! [`SolverOptions::stability_max_dim`], the eigenvalues of `J` give for each
-//! order `q = 3..=max_order` the largest step `h_q` at which the order is
-//! absolutely stable on every damped oscillatory mode (damping ratio above
+//! Here, for `n <=` [`SolverOptions::stability_max_dim`], the eigenvalues
+//! of `J` give for each order `q = 3..=max_order` the largest step `h_q`
+//! (searched up to just beyond `max_step`) at which the order is absolutely
+//! stable on every damped oscillatory mode (damping ratio above
 //! [`crate::stability::MIN_DAMPING_RATIO`]; real and growing modes set no
-//! limit). The order selection caps each candidate order's step at its
+//! limit). The analysis (a dense Schur decomposition, about `25 n^3` flops)
+//! runs on the symptom: at the first error-test failure at order >= 3 since
+//! the Jacobian was evaluated, and then at every new Jacobian for as long
+//! as the last analysis found a limit below `max_step`. If the failed step's
+//! order is unstable at its `h`, the same `h` is retried at the highest
+//! stable order. The order selection caps each candidate order's step at its
 //! `h_q` when that is below `max_step` (so the choice is unchanged where no
 //! limit binds), and a step about to be taken at an order that is unstable
-//! at its `h` (a new Jacobian showed the mode) drops to the highest stable
-//! order; [`Stats::stability_limits`] counts both.
+//! at its `h` drops to the highest stable order; [`Stats::stability_limits`]
+//! counts all three. Runs without error-test failures at orders >= 3 never
+//! pay for (or see) the analysis.
 //! Measured: the bogie with the elastic-2 contact (`λ ≈ -54 + 2373i` 1/s,
 //! NDF3 amplifies it by 1.078 per step at 0.5 ms) went from 28 908 steps,
-//! 3 787 rejections and 2.30 RHS per step (orders 3-4 at 0.2 ms) to 16 035
-//! steps, 10 rejections and 1.11 RHS per step (orders 1-2 at 0.5 ms), with
+//! 3 787 rejections and 2.30 RHS per step (orders 3-4 at 0.2 ms) to 16 032
+//! steps, 14 rejections and 1.11 RHS per step (orders 1-2 at 0.5 ms), with
 //! the stationary values equal to those of an rtol = 1e-5 run to the printed
 //! digits; the KEC and elastic-1 bogie runs, whose limits lie beyond
 //! `max_step`, are bit-identical.
@@ -226,6 +232,11 @@ pub struct Ndf<P> {
     /// Dense copy of a sparse Jacobian for its eigenvalues (empty unless
     /// the sparse LU is used and `n <= stability_max_dim`).
     jac_eig: Vec<f64>,
+    /// Whether `stable_h` describes the current Jacobian.
+    stability_analysed: bool,
+    /// Whether the last analysis found a limit below `max_step`: then every
+    /// new Jacobian is analysed at once.
+    stability_binding: bool,
     /// Error estimate of the last accepted step if it was taken at
     /// `max_step` (infinite otherwise, or none yet).
     last_error: f64,
@@ -349,6 +360,8 @@ impl<P: OdeProblem> Ndf<P> {
             last_error: f64::INFINITY,
             kappa,
             stable_h: [f64::INFINITY; MAX_ORDER + 2],
+            stability_analysed: false,
+            stability_binding: false,
             jac_eig: if use_sparse && !analytic && n <= opts.stability_max_dim {
                 vec![0.0; n * n]
             } else {
@@ -458,15 +471,20 @@ impl<P: OdeProblem> Ndf<P> {
         self.reuse.newton_rate = f64::NAN;
         self.last_error = f64::INFINITY;
         self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+        self.stability_analysed = false;
+        self.stability_binding = false;
         Ok(())
     }
 
-    /// Recomputes [`Ndf::stable_h`] from the eigenvalues of the Jacobian just
-    /// evaluated (module docs, "Stability-aware order choice"). Allocates
-    /// the Schur decomposition's work space: once per Jacobian, never per step.
+    /// Recomputes [`Ndf::stable_h`] from the eigenvalues of the current
+    /// Jacobian (module docs, "Stability-aware order choice"). Allocates
+    /// the Schur decomposition's work space: at most once per Jacobian,
+    /// never per step.
     fn update_stability_limits(&mut self) {
         let n = self.n;
         self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+        self.stability_analysed = true;
+        self.stability_binding = false;
         if n == 0 || n > self.opts.stability_max_dim || self.opts.max_order < 3 {
             return;
         }
@@ -497,6 +515,7 @@ impl<P: OdeProblem> Ndf<P> {
                 eigenvalues.iter().copied(),
             );
         }
+        self.stability_binding = self.stable_h.iter().any(|h| h.is_finite());
     }
 
     /// The highest order `<= k` that is absolutely stable at step `h` on the
@@ -769,7 +788,14 @@ impl<P: OdeProblem> Ndf<P> {
                 }
                 self.reuse.jac_valid = true;
                 self.reuse.jac_current = true;
-                self.update_stability_limits();
+                // A new Jacobian is analysed at once only where the last one
+                // limited an order; otherwise at the first error-test failure
+                // at order >= 3 (the symptom), see step().
+                self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+                self.stability_analysed = false;
+                if self.stability_binding {
+                    self.update_stability_limits();
+                }
                 self.reuse.lu_valid = false;
             }
             let stale_c = (c / self.reuse.c_lu - 1.0).abs() > self.opts.refactor_threshold;
@@ -910,6 +936,20 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                 self.stats.error_test_failures += 1;
                 error_failures += 1;
                 count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
+                if k >= 3 && !self.stability_analysed && self.reuse.jac_valid {
+                    // The symptom of an order unstable on a mode of J: analyse
+                    // J, and if this order is unstable at this h, retry the
+                    // same h at the highest stable order.
+                    self.update_stability_limits();
+                    let stable = self.stable_order(k, h);
+                    if stable < k {
+                        self.order = stable;
+                        self.n_equal_steps = 0;
+                        self.stats.stability_limits += 1;
+                        self.h = h;
+                        continue;
+                    }
+                }
                 let mut factor = (safety * err.powf(-1.0 / (k as f64 + 1.0))).max(MIN_FACTOR);
                 if error_failures >= 2 {
                     factor = factor.min(0.5);

@@ -611,3 +611,42 @@ fn capped_steps_accept_first_corrections_without_losing_accuracy() {
         "{per_step} RHS evaluations per step ({st:?})"
     );
 }
+
+/// The stability-aware order choice reads the same modes from a sparse
+/// finite-difference Jacobian (scattered into a dense matrix for its
+/// eigenvalues) as from the analytic dense one: the lightly damped chain
+/// (damping ratio about 0.03, modes up to 630 rad/s) at a 5 ms maximum step,
+/// where orders 3-5 amplify its fast modes, behaves alike on both paths and
+/// takes fewer rejected steps than without the stability analysis.
+#[test]
+fn stability_limits_from_sparse_and_dense_jacobians_agree() {
+    use integrators::LinearSolverChoice;
+    use integrators::test_models::SpringChain;
+    let chain = SpringChain::bogie_like();
+    let x0 = chain.x0();
+    let mut o = SolverOptions::default();
+    o.max_step = 5e-3;
+    let (y_dense, st_dense, _) = run(chain.clone(), &x0, 2.0, o.clone());
+    let mut sparse = chain.clone();
+    sparse.analytic_jacobian = false;
+    let mut os = o.clone();
+    os.linear_solver = LinearSolverChoice::Sparse;
+    let (y_sparse, st_sparse, _) = run(sparse, &x0, 2.0, os);
+    let mut off = o.clone();
+    off.stability_max_dim = 0;
+    let (_, st_off, _) = run(chain, &x0, 2.0, off);
+    eprintln!("dense {st_dense:?}\nsparse {st_sparse:?}\noff {st_off:?}");
+    assert!(st_dense.stability_limits > 0 && st_sparse.stability_limits > 0);
+    let (a, b) = (st_dense.steps as f64, st_sparse.steps as f64);
+    assert!((a / b - 1.0).abs() < 0.05, "{a} vs {b} steps");
+    assert!(
+        st_dense.rejected_steps < st_off.rejected_steps,
+        "{st_dense:?} vs {st_off:?}"
+    );
+    let scale = y_dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = y_dense
+        .iter()
+        .zip(&y_sparse)
+        .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+    assert!(diff < 1e-2 * scale.max(1e-6), "{diff} vs scale {scale}");
+}
