@@ -515,7 +515,8 @@ impl<P: OdeProblem> Ndf<P> {
                 eigenvalues.iter().copied(),
             );
         }
-        self.stability_binding = self.stable_h.iter().any(|h| h.is_finite());
+        let max_step = self.opts.max_step;
+        self.stability_binding = self.stable_h.iter().any(|&h| h < max_step);
     }
 
     /// The highest order `<= k` that is absolutely stable at step `h` on the
