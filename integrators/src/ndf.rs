@@ -30,6 +30,37 @@
 //! are lifted (only the predicted-error test remains): the bogie runs of the
 //! paper, capped at 0.5 ms, then cost 1.04 RHS evaluations per step.
 //!
+//! # Stability-aware order choice
+//!
+//! Orders 3-5 are not A-stable: a stiff, lightly damped oscillatory mode
+//! `λ` of the Jacobian can lie, at `z = hλ`, where the formula amplifies it
+//! although the exact solution decays ([`crate::stability`]). The error test
+//! then rejects steps until `h` sits at the order's stability boundary, and
+//! ode15s (whose users set `MaxOrder = 2` for such problems) does the same.
+//! Here, for `n <=` [`SolverOptions::stability_max_dim`], the eigenvalues
+//! of `J` give for each order `q = 3..=max_order` the largest step `h_q`
+//! (searched up to just beyond `max_step`) at which the order is absolutely
+//! stable on every damped oscillatory mode (damping ratio above
+//! [`crate::stability::MIN_DAMPING_RATIO`]; real and growing modes set no
+//! limit). The analysis (a dense Schur decomposition, about `25 n^3` flops)
+//! runs on the symptom: at the first error-test failure at order >= 3 since
+//! the Jacobian was evaluated, and then at every new Jacobian for as long
+//! as the last analysis found a limit below `max_step`. If the failed step's
+//! order is unstable at its `h`, the same `h` is retried at the highest
+//! stable order. The order selection caps each candidate order's step at its
+//! `h_q` when that is below `max_step` (so the choice is unchanged where no
+//! limit binds), and a step about to be taken at an order that is unstable
+//! at its `h` drops to the highest stable order; [`Stats::stability_limits`]
+//! counts all three. Runs without error-test failures at orders >= 3 never
+//! pay for (or see) the analysis.
+//! Measured: the bogie with the elastic-2 contact (`λ ≈ -54 + 2373i` 1/s,
+//! NDF3 amplifies it by 1.078 per step at 0.5 ms) went from 28 908 steps,
+//! 3 787 rejections and 2.30 RHS per step (orders 3-4 at 0.2 ms) to 16 032
+//! steps, 14 rejections and 1.11 RHS per step (orders 1-2 at 0.5 ms), with
+//! the stationary values equal to those of an rtol = 1e-5 run to the printed
+//! digits; the KEC and elastic-1 bogie runs, whose limits lie beyond
+//! `max_step`, are bit-identical.
+//!
 //! # Choices that differ from ode15s
 //!
 //! Read off ode15s (MATLAB R2004-era `funfun/ode15s.m`, as described by
@@ -45,6 +76,7 @@
 //! | Newton test | at most 4 iterations; converged when `rate/(1-rate) |del|_inf <= 0.5 rtol` (first iteration with the old rate: `0.05 rtol`); slow when `|del| > 0.9 |del_old|` | SciPy's tolerance `max(10 eps/rtol, min(0.03, sqrt(rtol)))` on the RMS norm; `max_newton_iterations` (4); first-iteration acceptance as described above | consistent with the RMS error norm |
 //! | LU refactorisation | at every change of `h` or `k` | when `c = h/alpha_k` moved by more than `refactor_threshold` (CVODE) | fewer LU factorisations at the paper's capped steps |
 //! | Jacobian | re-evaluated after a Newton failure with a stale `J` | the same | - |
+//! | order | at most `MaxOrder` | at most `max_order`, and orders 3-5 only where absolutely stable on the damped oscillatory modes of `J` (above) | a stiff, lightly damped mode otherwise pins the step at the order's stability boundary |
 //!
 //! Consequences for the paper's cases (all steps at the 0.5 ms maximum step
 //! of Sect. 7.5): the error control rarely acts, so the step counts are set
@@ -61,13 +93,14 @@
 
 use crate::error::IntegratorError;
 use crate::integrator::{
-    Integrator, StepOutcome, check_finite, check_len, count_failure, eval_rhs, hairer_initial_step,
-    wrms_norm,
+    Integrator, StepOutcome, check_finite, check_len, check_start, count_failure, eval_rhs,
+    hairer_initial_step, wrms_norm,
 };
 use crate::jacobian::FdJacobian;
 use crate::linalg::{CscPattern, DenseLu, SparseLu};
 use crate::options::{LinearSolverChoice, SolverOptions};
 use crate::problem::{OdeProblem, RhsError, SparsityPattern};
+use crate::stability::stable_step;
 use crate::stats::Stats;
 
 /// Highest order supported.
@@ -153,7 +186,8 @@ struct IterationMatrix {
 }
 
 /// ode15s-class NDF/BDF integrator. Every work array is allocated in
-/// [`Ndf::new`]; steps allocate nothing.
+/// [`Ndf::new`]; steps allocate nothing, except the eigenvalue analysis of a
+/// new Jacobian (a Schur decomposition, at Jacobian evaluations only).
 #[derive(Debug)]
 pub struct Ndf<P> {
     problem: P,
@@ -190,6 +224,19 @@ pub struct Ndf<P> {
     typical: Vec<f64>,
     /// The iteration matrix `I - c J` and its Jacobian/LU reuse state.
     reuse: IterationMatrix,
+    /// `κ_k` of the formulas in use (NDF or BDF).
+    kappa: [f64; MAX_ORDER + 2],
+    /// Largest step at which order `k` is absolutely stable on the modes of
+    /// the current Jacobian (`INFINITY`: no limit, or not computed).
+    stable_h: [f64; MAX_ORDER + 2],
+    /// Dense copy of a sparse Jacobian for its eigenvalues (empty unless
+    /// the sparse LU is used and `n <= stability_max_dim`).
+    jac_eig: Vec<f64>,
+    /// Whether `stable_h` describes the current Jacobian.
+    stability_analysed: bool,
+    /// Whether the last analysis found a limit below `max_step`: then every
+    /// new Jacobian is analysed at once.
+    stability_binding: bool,
     /// Error estimate of the last accepted step if it was taken at
     /// `max_step` (infinite otherwise, or none yet).
     last_error: f64,
@@ -207,9 +254,7 @@ impl<P: OdeProblem> Ndf<P> {
         x0: &[f64],
         opts: SolverOptions,
     ) -> Result<Self, IntegratorError> {
-        let n = problem.dim();
-        opts.validate(n)?;
-        check_len("x0", n, x0.len())?;
+        let n = check_start(&problem, x0, &opts)?;
         let pattern = problem.sparsity();
         if let Some(p) = &pattern {
             check_len("sparsity pattern", n, p.n)?;
@@ -313,6 +358,15 @@ impl<P: OdeProblem> Ndf<P> {
                 first_iteration_accepts: 0,
             },
             last_error: f64::INFINITY,
+            kappa,
+            stable_h: [f64::INFINITY; MAX_ORDER + 2],
+            stability_analysed: false,
+            stability_binding: false,
+            jac_eig: if use_sparse && !analytic && n <= opts.stability_max_dim {
+                vec![0.0; n * n]
+            } else {
+                Vec::new()
+            },
             t_stop: None,
             stats: Stats::default(),
             opts,
@@ -416,7 +470,62 @@ impl<P: OdeProblem> Ndf<P> {
         self.reuse.lu_valid = false;
         self.reuse.newton_rate = f64::NAN;
         self.last_error = f64::INFINITY;
+        self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+        self.stability_analysed = false;
+        self.stability_binding = false;
         Ok(())
+    }
+
+    /// Recomputes [`Ndf::stable_h`] from the eigenvalues of the current
+    /// Jacobian (module docs, "Stability-aware order choice"). Allocates
+    /// the Schur decomposition's work space: at most once per Jacobian,
+    /// never per step.
+    fn update_stability_limits(&mut self) {
+        let n = self.n;
+        self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+        self.stability_analysed = true;
+        self.stability_binding = false;
+        if n == 0 || n > self.opts.stability_max_dim || self.opts.max_order < 3 {
+            return;
+        }
+        let dense: &[f64] = match &self.reuse.linear {
+            Linear::Dense(_) => &self.reuse.jac,
+            Linear::Sparse(_) if !self.reuse.jac_dense.is_empty() => &self.reuse.jac_dense,
+            Linear::Sparse(lu) => {
+                let p = lu.pattern();
+                self.jac_eig.fill(0.0);
+                for j in 0..n {
+                    for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                        self.jac_eig[p.row_idx[k] + j * n] = self.reuse.jac[k];
+                    }
+                }
+                &self.jac_eig
+            }
+        };
+        let m = nalgebra::DMatrix::from_column_slice(n, n, dense);
+        let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n) else {
+            return;
+        };
+        let eigenvalues = schur.complex_eigenvalues();
+        for k in 3..=self.opts.max_order {
+            self.stable_h[k] = stable_step(
+                k,
+                self.kappa[k],
+                self.opts.max_step,
+                eigenvalues.iter().copied(),
+            );
+        }
+        let max_step = self.opts.max_step;
+        self.stability_binding = self.stable_h.iter().any(|&h| h < max_step);
+    }
+
+    /// The highest order `<= k` that is absolutely stable at step `h` on the
+    /// current Jacobian's modes (orders 1 and 2 always are).
+    fn stable_order(&self, k: usize, h: f64) -> usize {
+        (3..=k)
+            .rev()
+            .find(|&q| h <= self.stable_h[q])
+            .unwrap_or(k.min(2))
     }
 
     #[inline]
@@ -680,6 +789,14 @@ impl<P: OdeProblem> Ndf<P> {
                 }
                 self.reuse.jac_valid = true;
                 self.reuse.jac_current = true;
+                // A new Jacobian is analysed at once only where the last one
+                // limited an order; otherwise at the first error-test failure
+                // at order >= 3 (the symptom), see step().
+                self.stable_h = [f64::INFINITY; MAX_ORDER + 2];
+                self.stability_analysed = false;
+                if self.stability_binding {
+                    self.update_stability_limits();
+                }
                 self.reuse.lu_valid = false;
             }
             let stale_c = (c / self.reuse.c_lu - 1.0).abs() > self.opts.refactor_threshold;
@@ -742,6 +859,13 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
             let t = self.t;
             let min_step = 16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
             let mut h = self.h.min(self.opts.max_step);
+            let stable = self.stable_order(self.order, h);
+            if stable < self.order {
+                // A new Jacobian showed a mode this order amplifies at this step.
+                self.order = stable;
+                self.n_equal_steps = 0;
+                self.stats.stability_limits += 1;
+            }
             let mut t_new = t + h;
             let mut hits_stop = false;
             // Stretch by up to 1% (never past max_step) rather than leave a sliver step.
@@ -813,6 +937,20 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                 self.stats.error_test_failures += 1;
                 error_failures += 1;
                 count_failure(&mut failures, self.opts.max_consecutive_failures, t)?;
+                if k >= 3 && !self.stability_analysed && self.reuse.jac_valid {
+                    // The symptom of an order unstable on a mode of J: analyse
+                    // J, and if this order is unstable at this h, retry the
+                    // same h at the highest stable order.
+                    self.update_stability_limits();
+                    let stable = self.stable_order(k, h);
+                    if stable < k {
+                        self.order = stable;
+                        self.n_equal_steps = 0;
+                        self.stats.stability_limits += 1;
+                        self.h = h;
+                        continue;
+                    }
+                }
                 let mut factor = (safety * err.powf(-1.0 / (k as f64 + 1.0))).max(MIN_FACTOR);
                 if error_failures >= 2 {
                     factor = factor.min(0.5);
@@ -900,9 +1038,26 @@ impl<P: OdeProblem> Integrator<P> for Ndf<P> {
                         e.powf(-1.0 / p)
                     }
                 };
-                let f_m = fac(err_m, k as f64);
-                let f_0 = fac(err, k as f64 + 1.0);
-                let f_p = fac(err_p, k as f64 + 2.0);
+                // Each order's step is capped at its stability limit when that
+                // is below max_step (above it the cap would never bind, and
+                // the factors are compared as ode15s does).
+                let mut capped = false;
+                let max_step = self.opts.max_step;
+                let mut cap = |f: f64, q: usize| {
+                    let limit = self.stable_h[q] / (safety * h);
+                    if self.stable_h[q] < max_step && f > limit {
+                        capped = true;
+                        limit
+                    } else {
+                        f
+                    }
+                };
+                let f_m = cap(fac(err_m, k as f64), k - 1);
+                let f_0 = cap(fac(err, k as f64 + 1.0), k);
+                let f_p = cap(fac(err_p, k as f64 + 2.0), (k + 1).min(MAX_ORDER + 1));
+                if capped {
+                    self.stats.stability_limits += 1;
+                }
                 let (mut best, mut delta) = (f_0, 0isize);
                 if f_m > best {
                     best = f_m;

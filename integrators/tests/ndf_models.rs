@@ -221,15 +221,35 @@ fn stiff_damped_oscillator() {
     assert!(y[1].abs() < 1e-6, "v {:e}", y[1]);
     assert!(st.steps < 2600, "{st:?}");
 
-    // At max order 5 the step control settles into the known limit cycle of
-    // BDF/NDF orders >= 3, whose stability regions miss part of the
-    // imaginary axis (Shampine and Reichelt §2.1): the position stays within
-    // atol of the equilibrium but the velocity keeps a residual oscillation
-    // of ~1e-4 m/s (ode15s does the same; use max_order = 2 for such modes).
+    // At max order 5 without the stability-aware order choice the step
+    // control settles into the known limit cycle of BDF/NDF orders >= 3,
+    // whose stability regions miss part of the imaginary axis (Shampine and
+    // Reichelt §2.1): the position stays within atol of the equilibrium but
+    // the velocity keeps a residual oscillation (ode15s does the same; its
+    // users set MaxOrder = 2 for such modes).
     o.max_order = 5;
-    let (y, st5, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o);
+    o.stability_max_dim = 0;
+    let (y, st5_off, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o.clone());
     assert!((y[0] - osc.equilibrium()).abs() < 1e-6, "x {:e}", y[0]);
-    assert!(st5.steps > st.steps, "order 5 {st5:?} vs order 2 {st:?}");
+    assert!(
+        st5_off.steps > st.steps,
+        "order 5 {st5_off:?} vs order 2 {st:?}"
+    );
+    assert_eq!(st5_off.stability_limits, 0);
+
+    // With it (the default), orders 3-5 are used only at steps where they
+    // are stable on the oscillator's mode (-95 +- 3161i 1/s): the run
+    // settles as at max order 2 and takes no more steps.
+    o.stability_max_dim = SolverOptions::default().stability_max_dim;
+    let (y, st5, _) = run(osc.clone(), &[0.0, 0.0], 1.0, o);
+    assert!((y[0] - osc.equilibrium()).abs() < 1e-9, "x {:e}", y[0]);
+    assert!(y[1].abs() < 1e-6, "v {:e}", y[1]);
+    assert!(st5.stability_limits > 0, "{st5:?}");
+    assert!(st5.steps <= st.steps, "order 5 {st5:?} vs order 2 {st:?}");
+    assert!(
+        st5.rejected_steps < st5_off.rejected_steps,
+        "{st5:?} vs {st5_off:?}"
+    );
 }
 
 /// Work-precision at fixed maximum order: log(error) against log(steps) has
@@ -590,4 +610,43 @@ fn capped_steps_accept_first_corrections_without_losing_accuracy() {
         per_step < 1.2,
         "{per_step} RHS evaluations per step ({st:?})"
     );
+}
+
+/// The stability-aware order choice reads the same modes from a sparse
+/// finite-difference Jacobian (scattered into a dense matrix for its
+/// eigenvalues) as from the analytic dense one: the lightly damped chain
+/// (damping ratio about 0.03, modes up to 630 rad/s) at a 5 ms maximum step,
+/// where orders 3-5 amplify its fast modes, behaves alike on both paths and
+/// takes fewer rejected steps than without the stability analysis.
+#[test]
+fn stability_limits_from_sparse_and_dense_jacobians_agree() {
+    use integrators::LinearSolverChoice;
+    use integrators::test_models::SpringChain;
+    let chain = SpringChain::bogie_like();
+    let x0 = chain.x0();
+    let mut o = SolverOptions::default();
+    o.max_step = 5e-3;
+    let (y_dense, st_dense, _) = run(chain.clone(), &x0, 2.0, o.clone());
+    let mut sparse = chain.clone();
+    sparse.analytic_jacobian = false;
+    let mut os = o.clone();
+    os.linear_solver = LinearSolverChoice::Sparse;
+    let (y_sparse, st_sparse, _) = run(sparse, &x0, 2.0, os);
+    let mut off = o.clone();
+    off.stability_max_dim = 0;
+    let (_, st_off, _) = run(chain, &x0, 2.0, off);
+    eprintln!("dense {st_dense:?}\nsparse {st_sparse:?}\noff {st_off:?}");
+    assert!(st_dense.stability_limits > 0 && st_sparse.stability_limits > 0);
+    let (a, b) = (st_dense.steps as f64, st_sparse.steps as f64);
+    assert!((a / b - 1.0).abs() < 0.05, "{a} vs {b} steps");
+    assert!(
+        st_dense.rejected_steps < st_off.rejected_steps,
+        "{st_dense:?} vs {st_off:?}"
+    );
+    let scale = y_dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = y_dense
+        .iter()
+        .zip(&y_sparse)
+        .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+    assert!(diff < 1e-2 * scale.max(1e-6), "{diff} vs scale {scale}");
 }
