@@ -198,6 +198,7 @@ pub fn summary_json(sm: &RunSummary) -> Value {
             "rejected_steps": st.rejected_steps,
             "rhs_evals": st.rhs_evals,
             "jacobian_evals": st.jacobian_evals,
+            "stability_limits": st.stability_limits,
             "lu_factorisations": st.lu_factorisations,
             "constraint_evals": st.constraint_evals,
             "contact_evals": st.contact_evals,

@@ -275,7 +275,7 @@ fn slope(t: &[f64], v: &[f64], t0: f64, t1: f64) -> f64 {
 /// on the outer flange root the wheelset's yaw relative to the track drifts
 /// outward (negative) at about 16 mrad/s, the yaw rate at which the yaw
 /// moment balances (tests/steady_curving.rs computes it); and the flange
-/// climbs at about 6.8 s, after the yaw has passed -55 mrad (no steady
+/// climbs (between 6.4 and 9.5 s in the runs seen), after the yaw has passed -55 mrad (no steady
 /// balance exists beyond -55 mrad, docs/assumptions.md): |y| beyond 15 mm,
 /// far past the 6.3 mm flank contact, the wheel on its flange top. Whether
 /// that first climb goes on past 25 mm (the scenario's derailment limit) or
@@ -287,7 +287,7 @@ fn slope(t: &[f64], v: &[f64], t0: f64, t1: f64) -> f64 {
 /// asserts the climb, not its outcome.
 #[test]
 fn elastic_r100_run_drifts_outward_and_climbs() {
-    let (_, _, res) = run_layout(7.2, Layout::Curve { tangent: 20.0 }, (1e-3, 1e-6));
+    let (_, _, res) = run_layout(10.0, Layout::Curve { tangent: 20.0 }, (1e-3, 1e-6));
     let ts = &res.series;
     let nq = ts.coordinate_names.len();
     let y: Vec<f64> = (0..ts.len()).map(|k| ts.q[k * nq + 1]).collect();
@@ -363,13 +363,21 @@ fn elastic_r100_run_drifts_outward_and_climbs() {
         common::R100_ELASTIC_DRIFT_AT_15_MRAD * 1e3,
         common::R100_ELASTIC_Y_AT_15_MRAD * 1e3
     );
-    // The climb (|y| > 15 mm):
-    // 2026-12-18: 25 mm at 7.04 s; 2026-12-22: 15 mm at 6.91 s, then back
-    // from -20.2 mm at 7.0 s and 25 mm only at 12.3 s; the band is 6.4-7.2 s.
-    let climb = climb.expect("the flange climbs (|y| > 15 mm) by 7.2 s");
+    // The climb (|y| > 15 mm). Its time is not a property of the model but
+    // of round-off: runs that agree on the drift and the pins above to their
+    // printed digits climbed at 7.04 s (2026-12-18), 6.91 s and 6.47 s (two
+    // round-off-level changes of 2026-12-22), 9.50 s (full contact scan),
+    // 8.09 s (rtol 1e-5) and 7.42 s (the NDF's stability-aware order choice,
+    // 2026-12-22). So the test asserts the sequence: the yaw first passes
+    // -55 mrad (below), then the flange climbs, within 10 s.
+    let climb = climb.expect("the flange climbs (|y| > 15 mm) by 10 s");
+    let t55 = ts.t[yaw
+        .iter()
+        .position(|v| *v < -55e-3)
+        .expect("yaw reaches -55 mrad")];
     assert!(
-        (6.4..=7.2).contains(&climb),
-        "|y| > 15 mm at {climb} s, not about 6.8 s"
+        climb > t55,
+        "|y| > 15 mm at {climb} s, before the yaw passed -55 mrad (at {t55} s)"
     );
     assert!(
         min_yaw < -55e-3,

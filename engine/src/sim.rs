@@ -307,7 +307,7 @@ pub fn simulate_with_progress(
             Ok((sys, stats, t, res)) => (Some(sys), stats, t, res),
             Err(e) => (None, Stats::default(), t, Err(start_err(e))),
         };
-        add_stats(&mut stats, &seg_stats);
+        stats += &seg_stats;
         match res {
             Ok(SegmentEnd::Finished) => {
                 let wall = start.elapsed().as_secs_f64();
@@ -347,19 +347,6 @@ pub fn simulate_with_progress(
 }
 
 /// Sums the counters of consecutive integrator segments.
-fn add_stats(total: &mut Stats, s: &Stats) {
-    total.steps += s.steps;
-    total.rejected_steps += s.rejected_steps;
-    total.error_test_failures += s.error_test_failures;
-    total.rhs_evals += s.rhs_evals;
-    total.jacobian_evals += s.jacobian_evals;
-    total.lu_factorisations += s.lu_factorisations;
-    total.newton_iterations += s.newton_iterations;
-    total.newton_failures += s.newton_failures;
-    total.recoverable_rhs_failures += s.recoverable_rhs_failures;
-    total.projections += s.projections;
-}
-
 /// Unilateral switches closer together than [`ZenoGuard::WINDOW`] in a row
 /// more than [`ZenoGuard::MAX`] times stop the run (a contact chattering
 /// without time advancing).

@@ -28,3 +28,34 @@ pub struct Stats {
     /// [`crate::stability`]).
     pub stability_limits: u64,
 }
+
+impl std::ops::AddAssign<&Stats> for Stats {
+    /// Adds another integration's counters (e.g. a segment's, between restarts).
+    fn add_assign(&mut self, o: &Stats) {
+        // Destructured so that a new counter cannot be forgotten here.
+        let Stats {
+            steps,
+            rejected_steps,
+            error_test_failures,
+            rhs_evals,
+            jacobian_evals,
+            lu_factorisations,
+            newton_iterations,
+            newton_failures,
+            recoverable_rhs_failures,
+            projections,
+            stability_limits,
+        } = *o;
+        self.steps += steps;
+        self.rejected_steps += rejected_steps;
+        self.error_test_failures += error_test_failures;
+        self.rhs_evals += rhs_evals;
+        self.jacobian_evals += jacobian_evals;
+        self.lu_factorisations += lu_factorisations;
+        self.newton_iterations += newton_iterations;
+        self.newton_failures += newton_failures;
+        self.recoverable_rhs_failures += recoverable_rhs_failures;
+        self.projections += projections;
+        self.stability_limits += stability_limits;
+    }
+}

@@ -179,6 +179,7 @@ impl VehicleModel {
             rejected_steps: result.integrator_stats.rejected_steps,
             rhs_evals: result.integrator_stats.rhs_evals,
             jacobian_evals: result.integrator_stats.jacobian_evals,
+            stability_limits: result.integrator_stats.stability_limits,
             lu_factorisations: result.integrator_stats.lu_factorisations,
             constraint_evals: result.engine_stats.constraint_evaluations,
             contact_evals,

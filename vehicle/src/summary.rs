@@ -19,6 +19,9 @@ pub struct RunStats {
     pub rhs_evals: u64,
     /// Jacobian evaluations.
     pub jacobian_evals: u64,
+    /// NDF order choices limited by absolute stability on the Jacobian's
+    /// modes (`integrators::Stats::stability_limits`).
+    pub stability_limits: u64,
     /// LU factorisations.
     pub lu_factorisations: u64,
     /// Constraint residual evaluations (engine).

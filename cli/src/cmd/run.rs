@@ -200,12 +200,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
         let sm = &outcome.result.summary;
         let st = &sm.stats;
         eprintln!(
-            "{} ({}): {} s simulated in {:.3} s wall; {} steps, {} RHS evaluations ({:.2} per step), {} Jacobians, {} contact evaluations ({:.2} per step)",
+            "{} ({}): {} s simulated in {:.3} s wall; {} steps ({} rejected), {} RHS evaluations ({:.2} per step), {} Jacobians, {} contact evaluations ({:.2} per step)",
             s.name,
             sm.contact,
             sm.simulated,
             st.wall_s,
             st.steps,
+            st.rejected_steps,
             st.rhs_evals,
             st.rhs_per_step(),
             st.jacobian_evals,
