@@ -1,7 +1,6 @@
 //! Run outputs in the units a railway engineer reads: the time-series CSV
 //! (one column per quantity, unit in the header), `summary.json` and PNG plots.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -90,30 +89,86 @@ pub fn columns(ts: &TimeSeries, nominal_z: &dyn Fn(&str) -> Option<f64>) -> Vec<
 /// Writes the columns as CSV.
 pub fn write_csv(path: &Path, cols: &[Column]) -> Result<()> {
     let n = cols.first().map_or(0, |c| c.values.len());
-    let mut s = String::with_capacity(n * cols.len() * 12);
-    s.push_str(
-        &cols
-            .iter()
-            .map(|c| c.header.as_str())
-            .collect::<Vec<_>>()
-            .join(","),
-    );
-    s.push('\n');
+    let mut s: Vec<u8> = Vec::with_capacity((n + 1) * cols.len() * 12);
+    for (k, c) in cols.iter().enumerate() {
+        if k > 0 {
+            s.push(b',');
+        }
+        s.extend_from_slice(c.header.as_bytes());
+    }
+    s.push(b'\n');
     for i in 0..n {
         for (k, c) in cols.iter().enumerate() {
             if k > 0 {
-                s.push(',');
+                s.push(b',');
             }
-            let v = c.values[i];
-            if v.is_finite() {
-                let _ = write!(s, "{v:.6}");
-            } else {
-                s.push_str("nan");
-            }
+            push_fixed6(&mut s, c.values[i]);
         }
-        s.push('\n');
+        s.push(b'\n');
     }
     std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Appends `v` with six decimals, the text of `format!("{v:.6}")` (the exact
+/// binary value rounded half to even, "-0.000000" for small negatives),
+/// and "nan" for a value that is not finite. Integer arithmetic on the
+/// value's mantissa and exponent: about a tenth of the formatting
+/// machinery's cost, which was most of the time-series writer's (issue 14).
+fn push_fixed6(s: &mut Vec<u8>, v: f64) {
+    const SCALE: u128 = 1_000_000;
+    if !v.is_finite() {
+        s.extend_from_slice(b"nan");
+        return;
+    }
+    let bits = v.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    // |v| = m 2^e exactly (subnormals included).
+    let (m, e) = if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), biased - 1075)
+    };
+    if e > 0 || v.abs() >= 1e12 {
+        // Integers beyond 2^53 and large values: the general formatter.
+        s.extend_from_slice(format!("{v:.6}").as_bytes());
+        return;
+    }
+    let p = u128::from(m) * SCALE;
+    let shift = (-e) as u32;
+    let mut n = if shift >= 128 { 0 } else { p >> shift };
+    if (1..128).contains(&shift) {
+        let rem = p & ((1u128 << shift) - 1);
+        let half = 1u128 << (shift - 1);
+        if rem > half || (rem == half && n & 1 == 1) {
+            n += 1;
+        }
+    }
+    if v.is_sign_negative() {
+        s.push(b'-');
+    }
+    // n < 1e18 here (|v| < 1e12): u64 division, not u128's.
+    let n = n as u64;
+    let (int, dec) = (n / 1_000_000, (n % 1_000_000) as u32);
+    let mut buf = [0u8; 20];
+    let mut k = buf.len();
+    let mut x = int;
+    loop {
+        k -= 1;
+        buf[k] = b'0' + (x % 10) as u8;
+        x /= 10;
+        if x == 0 {
+            break;
+        }
+    }
+    let mut digits = [b'.', b'0', b'0', b'0', b'0', b'0', b'0'];
+    let mut d = dec;
+    for slot in digits[1..].iter_mut().rev() {
+        *slot = b'0' + (d % 10) as u8;
+        d /= 10;
+    }
+    s.extend_from_slice(&buf[k..]);
+    s.extend_from_slice(&digits);
 }
 
 fn find<'a>(cols: &'a [Column], header: &str) -> Option<&'a Column> {
@@ -538,6 +593,83 @@ pub fn plots(
 
 #[cfg(test)]
 mod tests {
+    /// The fast writer against the standard formatter: ties (dyadic values
+    /// with six-decimal halves), rounding boundaries, signs, zeros,
+    /// subnormals, large values and a million pseudo-random bit patterns
+    /// over the magnitudes of the time series.
+    #[test]
+    fn fixed6_is_the_standard_formatter() {
+        let check = |v: f64| {
+            let mut s = Vec::new();
+            super::push_fixed6(&mut s, v);
+            let s = String::from_utf8(s).expect("ASCII");
+            let want = if v.is_finite() {
+                format!("{v:.6}")
+            } else {
+                "nan".to_string()
+            };
+            assert_eq!(s, want, "bits {:#x}", v.to_bits());
+        };
+        for v in [
+            0.0,
+            -0.0,
+            1e-9,
+            -1e-9,
+            5e-7,
+            -5e-7,
+            2.5e-6,
+            0.0078125,
+            0.0234375,
+            -0.0078125,
+            0.5,
+            1.5,
+            2.5,
+            999999.9999995,
+            1e12,
+            -1e12,
+            9.99e11,
+            123456789.123456789,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            4503599627370496.0,
+            9007199254740993.0,
+        ] {
+            check(v);
+        }
+        // k / 2^j with six-decimal ties and their neighbours.
+        for j in 1..=20 {
+            for k in 0..2000u64 {
+                let v = k as f64 / f64::from(1u32 << j);
+                check(v);
+                check(-v);
+                check(f64::from_bits(v.to_bits() + 1));
+                check(f64::from_bits(v.to_bits().saturating_sub(1)));
+            }
+        }
+        // Values near the rounding boundaries (n + 1/2) 1e-6.
+        for n in 0..20000u64 {
+            let v = (n as f64 + 0.5) * 1e-6 * 37.0;
+            for d in [-2i64, -1, 0, 1, 2] {
+                check(f64::from_bits((v.to_bits() as i64 + d) as u64));
+            }
+        }
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // Exponents of 1e-12 .. 1e13, any mantissa and sign.
+            let exp = 983 + (x >> 40) % 84;
+            let v = f64::from_bits((x & 0x800f_ffff_ffff_ffff) | (exp << 52));
+            check(v);
+        }
+    }
+
     use super::*;
 
     #[test]
