@@ -30,7 +30,7 @@
 //! pose and motion (the library call behind `railkec contact`), and the
 //! [`ForceElement`] implementation feeds it from the engine's state.
 
-use engine::{BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement, OutputName};
+use engine::{BodyHandle, BodyWrenches, ForceContext, ForceElement, ForceResult, OutputName};
 use nalgebra::Vector3;
 use wheel_rail::creep::{ContactFrame, CreepSettings, Creepages, PatchLaw, TangentialForces};
 use wheel_rail::hertz::{HertzContact, PrincipalCurvatures};
@@ -507,24 +507,14 @@ const SLOT_FIELDS: [(&str, &str); 5] = [
 ];
 
 impl ForceElement for ElasticWheelsetContact {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
+    engine::element_identity!();
 
     /// The forces at the state in `ctx`. With the warm start on
     /// ([`ElasticWheelsetContact::warm_start`]) the search starts from the
     /// last accepted state ([`Self::step_accepted`]) and stores nothing, so
     /// every trial, Jacobian and output evaluation within a step starts
     /// from the same state.
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let b = self.bodies[0];
         let kin = ctx.kinematics(b);
         let (pose, rails) = pose_of(ctx, b);
@@ -545,7 +535,7 @@ impl ForceElement for ElasticWheelsetContact {
                 }
                 Ok(())
             }
-            Err(e) => Err(EngineError::ForceElement {
+            Err(e) => Err(engine::EngineError::ForceElement {
                 time: t,
                 element: self.name.clone(),
                 reason: e.to_string(),

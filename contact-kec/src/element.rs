@@ -29,7 +29,8 @@ use std::sync::Arc;
 
 use engine::{
     BodyHandle, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch,
-    Coord, EngineError, ForceContext, ForceElement, LocalCoord, OutputName, UnilateralLaw,
+    Coord, EngineError, ForceContext, ForceElement, ForceResult, LocalCoord, OutputName,
+    UnilateralLaw,
 };
 use nalgebra::Vector3;
 use std::cell::Cell;
@@ -703,17 +704,8 @@ impl KecCreepForce {
 }
 
 impl ForceElement for KecCreepForce {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    engine::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         if !self.checked {
             self.law
                 .settings()

@@ -221,11 +221,7 @@ pub trait ForceElement: Send {
     /// The bodies it acts on (its Jacobian coupling).
     fn bodies(&self) -> &[BodyHandle];
     /// Adds its forces and torques into `out`.
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError>;
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult;
     /// Named counters of the work this element has done so far (e.g.
     /// `("contact_searches", n)`), read after a run for statistics
     /// (allocates; not for hot paths). Default: none.
@@ -303,6 +299,61 @@ pub trait ForceElement: Send {
     }
 }
 
+/// What [`ForceElement::add_forces_in_place`] returns: nothing, or the
+/// engine error that stops the evaluation (as `std::fmt::Result` for
+/// `Display::fmt`).
+pub type ForceResult = Result<(), EngineError>;
+
+/// The identity items of a [`ForceElement`] impl, [`ForceElement::name`] and
+/// [`ForceElement::bodies`], written once for every element:
+///
+/// - `element_identity!()` reads the element's own fields `name` (a
+///   `String`) and `bodies` (a `Vec<BodyHandle>` or an array of them);
+/// - `element_identity!(part)` asks the field `part` (anything with methods
+///   `name(&self) -> &str` and `bodies(&self) -> &[BodyHandle]`, e.g. a
+///   [`crate::Rod`] or a wrapped element) for both.
+///
+/// ```
+/// use engine::{BodyHandle, BodyWrenches, ForceContext, ForceElement, ForceResult};
+/// use nalgebra::Vector3;
+///
+/// /// A constant lateral push on one body.
+/// struct Push {
+///     name: String,
+///     bodies: [BodyHandle; 1],
+/// }
+///
+/// impl ForceElement for Push {
+///     engine::element_identity!();
+///     fn add_forces_in_place(&mut self, _: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
+///         out.add_force(self.bodies[0], &Vector3::new(0.0, 100.0, 0.0));
+///         Ok(())
+///     }
+/// }
+///
+/// let p = Push { name: "push".into(), bodies: [BodyHandle(0)] };
+/// assert_eq!((p.name(), p.bodies()), ("push", &[BodyHandle(0)][..]));
+/// ```
+#[macro_export]
+macro_rules! element_identity {
+    () => {
+        fn name(&self) -> &str {
+            &self.name
+        }
+        fn bodies(&self) -> &[$crate::BodyHandle] {
+            &self.bodies
+        }
+    };
+    ($part:ident) => {
+        fn name(&self) -> &str {
+            self.$part.name()
+        }
+        fn bodies(&self) -> &[$crate::BodyHandle] {
+            self.$part.bodies()
+        }
+    };
+}
+
 /// Uniform gravity on a set of bodies.
 #[derive(Debug, Clone)]
 pub struct Gravity {
@@ -328,17 +379,8 @@ impl Gravity {
 }
 
 impl ForceElement for Gravity {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         for &b in &self.bodies {
             out.add_force(b, &(self.g * ctx.body(b).mass));
         }
@@ -422,17 +464,8 @@ impl PointForce {
 }
 
 impl ForceElement for PointForce {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let r = self.frame.rotation(ctx);
         let b = self.bodies[0];
         out.add_force_at_body_point(b, &self.point, &(r * self.force));
@@ -562,17 +595,8 @@ impl Bushing {
 }
 
 impl ForceElement for Bushing {
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        self.inner.bodies()
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!(inner);
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         self.inner.add_forces_in_place(ctx, out)
     }
     fn output_names(&self) -> Vec<OutputName> {

@@ -63,7 +63,7 @@ pub use constraint::{
 pub use error::EngineError;
 pub use force::{
     BodyWrenches, Bushing, BushingEnd, ElementFrame, ForceContext, ForceElement, ForceHandle,
-    Gravity, OutputName, PointForce,
+    ForceResult, Gravity, OutputName, PointForce,
 };
 pub use sim::{
     SimulationFailure, SimulationOptions, SimulationResult, SolverChoice, TimeSeries,

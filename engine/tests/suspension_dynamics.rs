@@ -5,7 +5,7 @@
 //! (the latter through the Jacobian including the internal state).
 
 use engine::{
-    Attachment, Coord, PrescribedCoordinate, RigidBody, SeriesSpringDamper, SimulationOptions,
+    Attachment, Coord, PrescribedCoordinate, RigidBody, Rod, SeriesSpringDamper, SimulationOptions,
     SolverChoice, SystemBuilder, simulate,
 };
 use integrators::{OdeProblem, SolverOptions};
@@ -49,9 +49,11 @@ fn maxwell_element_under_a_constant_elongation_rate() {
         );
         b.add_force(
             SeriesSpringDamper::new(
-                "damper",
-                Attachment::body(a, Vector3::zeros()),
-                Attachment::body(bb, Vector3::zeros()),
+                Rod::new(
+                    "damper",
+                    Attachment::body(a, Vector3::zeros()),
+                    Attachment::body(bb, Vector3::zeros()),
+                ),
                 K,
                 C,
             )
@@ -106,9 +108,11 @@ fn mass_on_a_maxwell_element_follows_the_analytic_response() {
         );
         b.add_force(
             SeriesSpringDamper::new(
-                "damper",
-                Attachment::body(a, Vector3::zeros()),
-                Attachment::body(mass, Vector3::zeros()),
+                Rod::new(
+                    "damper",
+                    Attachment::body(a, Vector3::zeros()),
+                    Attachment::body(mass, Vector3::zeros()),
+                ),
                 K,
                 C,
             )
@@ -142,9 +146,11 @@ fn sparsity_pattern_covers_internal_states() {
     let _other = b.add_body(mk("other"), [20.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0; 6]);
     b.add_force(
         SeriesSpringDamper::new(
-            "damper",
-            Attachment::body(a, Vector3::zeros()),
-            Attachment::body(c, Vector3::zeros()),
+            Rod::new(
+                "damper",
+                Attachment::body(a, Vector3::zeros()),
+                Attachment::body(c, Vector3::zeros()),
+            ),
             K,
             C,
         )

@@ -5,7 +5,7 @@
 //! adds the geometric derailment guard that stops a run when a wheelset has
 //! left the rails, and Nadal's limit against which Y/Q is judged.
 
-use engine::{BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement};
+use engine::{BodyHandle, BodyWrenches, EngineError, ForceContext, ForceElement, ForceResult};
 use wheel_rail::profile::Profile;
 
 /// Largest flank angle of a wheel profile (z up, flange at negative y): the
@@ -114,17 +114,8 @@ impl DerailmentGuard {
 }
 
 impl ForceElement for DerailmentGuard {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        _out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    engine::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, _out: &mut BodyWrenches) -> ForceResult {
         let q = ctx.body_q(self.bodies[0]);
         match self.check(q[1], q[2]) {
             None => Ok(()),

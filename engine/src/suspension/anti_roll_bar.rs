@@ -7,7 +7,7 @@ use super::{
 };
 use crate::body::BodyHandle;
 use crate::error::EngineError;
-use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
+use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceResult, OutputName};
 
 /// An anti-roll bar: a torsion spring (and damper) about the element x axis
 /// between two frames (a car body and a bogie frame, or a frame and the
@@ -80,17 +80,8 @@ impl AntiRollBar {
 }
 
 impl ForceElement for AntiRollBar {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let (_, _, t) = self.evaluate(ctx);
         apply_torque(out, ctx, &self.end1, &t);
         apply_torque(out, ctx, &self.end2, &(-t));

@@ -5,7 +5,9 @@ use nalgebra::Vector3;
 use super::{Anchor, Attachment, apply_force, apply_torque, coupled_bodies, end1_on_body};
 use crate::body::BodyHandle;
 use crate::error::EngineError;
-use crate::force::{BodyWrenches, ElementFrame, ForceContext, ForceElement, OutputName};
+use crate::force::{
+    BodyWrenches, ElementFrame, ForceContext, ForceElement, ForceResult, OutputName,
+};
 
 /// A monotone piecewise-linear force-deflection curve for deflections `u >=
 /// 0`: zero up to the first point (the clearance), linear between points,
@@ -210,17 +212,8 @@ impl BumpStop {
 }
 
 impl ForceElement for BumpStop {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let (_, f, a, delta, arms) = self.evaluate(ctx);
         if f == 0.0 {
             return Ok(());

@@ -8,7 +8,9 @@ use super::{
 };
 use crate::body::BodyHandle;
 use crate::error::EngineError;
-use crate::force::{BodyWrenches, ElementFrame, ForceContext, ForceElement, OutputName};
+use crate::force::{
+    BodyWrenches, ElementFrame, ForceContext, ForceElement, ForceResult, OutputName,
+};
 
 /// Whether the rotation of a bushing's frame enters its translational law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -183,16 +185,23 @@ impl GeneralBushing {
             || p.preload_moment != Vector3::zeros();
     }
 
+    /// The element axes (columns, global) for the state in `ctx`: the
+    /// frame's rotation times the parameters' axes.
+    #[inline]
+    fn axes(&self, ctx: &ForceContext) -> Matrix3<f64> {
+        // `R * I` would give `R` (up to the sign of zero entries).
+        if self.own_axes {
+            self.frame.rotation(ctx)
+        } else {
+            self.frame.rotation(ctx) * self.params.axes
+        }
+    }
+
     fn evaluate(&self, ctx: &ForceContext) -> Eval {
         let p = &self.params;
         let s1 = self.end1.state(ctx);
         let s2 = self.end2.state(ctx);
-        // `R * I` would give `R` (up to the sign of zero entries).
-        let e = if self.own_axes {
-            self.frame.rotation(ctx)
-        } else {
-            self.frame.rotation(ctx) * p.axes
-        };
+        let e = self.axes(ctx);
         let delta = s2.position - s1.position;
         let d = e.transpose() * delta - p.free_offset;
         let vrel = s2.velocity - s1.velocity;
@@ -229,17 +238,8 @@ impl GeneralBushing {
 }
 
 impl ForceElement for GeneralBushing {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        &self.bodies
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!();
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let ev = self.evaluate(ctx);
         apply_force(out, ctx, &self.end1.anchor, &ev.arm1, &ev.f);
         apply_force(out, ctx, &self.end2.anchor, &ev.arm2, &(-ev.f));
@@ -285,12 +285,7 @@ impl ForceElement for GeneralBushing {
         let p = &self.params;
         let s1 = self.end1.state(ctx);
         let s2 = self.end2.state(ctx);
-        // `R * I` would give `R` (up to the sign of zero entries).
-        let e = if self.own_axes {
-            self.frame.rotation(ctx)
-        } else {
-            self.frame.rotation(ctx) * p.axes
-        };
+        let e = self.axes(ctx);
         let x = e.transpose() * (s2.position - s1.position);
         let d = x - p.free_offset;
         let mut v = 0.5 * d.dot(&p.stiffness.component_mul(&d)) + p.preload.dot(&x);

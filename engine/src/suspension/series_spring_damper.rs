@@ -1,9 +1,8 @@
 //! The series spring-damper (Maxwell element).
 
-use super::{Attachment, Rod, RodLine, positive};
-use crate::body::BodyHandle;
+use super::{Rod, RodLine, positive};
 use crate::error::EngineError;
-use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
+use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceResult, OutputName};
 
 /// A linear damper in series with a linear spring along the line between two
 /// points (ball joints at both ends): a yaw damper with the stiffness of its
@@ -29,15 +28,9 @@ pub struct SeriesSpringDamper {
 }
 
 impl SeriesSpringDamper {
-    /// A Maxwell element of stiffness `k` (N/m) and damping `c` (N s/m), both > 0.
-    pub fn new(
-        name: impl Into<String>,
-        end1: Attachment,
-        end2: Attachment,
-        stiffness: f64,
-        damping: f64,
-    ) -> Result<Self, EngineError> {
-        let rod = Rod::new(name, end1, end2);
+    /// A Maxwell element on `rod` of stiffness `k` (N/m) and damping `c`
+    /// (N s/m), both > 0.
+    pub fn new(rod: Rod, stiffness: f64, damping: f64) -> Result<Self, EngineError> {
         positive(rod.name(), "stiffness", stiffness, "")?;
         positive(rod.name(), "damping", damping, "")?;
         Ok(Self {
@@ -55,12 +48,7 @@ impl SeriesSpringDamper {
 }
 
 impl ForceElement for SeriesSpringDamper {
-    fn name(&self) -> &str {
-        self.rod.name()
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        self.rod.bodies()
-    }
+    crate::element_identity!(rod);
     fn num_states(&self) -> usize {
         1
     }
@@ -71,11 +59,7 @@ impl ForceElement for SeriesSpringDamper {
         let d = self.rod.end2.state(ctx).position - self.rod.end1.state(ctx).position;
         states[0] = d.norm();
     }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let (f, line) = self.evaluate(ctx, ctx.states()[0])?;
         self.rod.apply_tension(&line, out, ctx, f);
         out.state_rates_mut()[0] = f / self.damping;
@@ -109,6 +93,7 @@ impl ForceElement for SeriesSpringDamper {
 
 #[cfg(test)]
 mod tests {
+    use super::super::Attachment;
     use super::super::testing::*;
     use super::*;
     use nalgebra::Vector3;
@@ -123,9 +108,11 @@ mod tests {
         two_bodies(&q(), &[0.0; 12], |a, b| {
             Box::new(
                 SeriesSpringDamper::new(
-                    "yaw_damper",
-                    Attachment::body(a, Vector3::new(1.0, 1.2, 0.1)),
-                    Attachment::body(b, Vector3::new(-1.0, 1.3, 0.0)),
+                    Rod::new(
+                        "yaw_damper",
+                        Attachment::body(a, Vector3::new(1.0, 1.2, 0.1)),
+                        Attachment::body(b, Vector3::new(-1.0, 1.3, 0.0)),
+                    ),
                     6e6,
                     2.5e5,
                 )
@@ -189,9 +176,11 @@ mod tests {
         for (k, c) in [(0.0, 1.0), (1.0, -1.0), (f64::NAN, 1.0)] {
             assert!(
                 SeriesSpringDamper::new(
-                    "x",
-                    Attachment::body(a, Vector3::zeros()),
-                    Attachment::track(a, Vector3::x()),
+                    Rod::new(
+                        "x",
+                        Attachment::body(a, Vector3::zeros()),
+                        Attachment::track(a, Vector3::x())
+                    ),
                     k,
                     c
                 )

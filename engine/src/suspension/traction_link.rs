@@ -1,9 +1,8 @@
 //! The traction link: a rod with ball joints at both ends.
 
-use super::{Attachment, Rod, RodLine, non_negative, positive};
-use crate::body::BodyHandle;
+use super::{Rod, RodLine, non_negative, positive};
 use crate::error::EngineError;
-use crate::force::{BodyWrenches, ForceContext, ForceElement, OutputName};
+use crate::force::{BodyWrenches, ForceContext, ForceElement, ForceResult, OutputName};
 
 /// A rod with a ball joint at each end: an axial spring-damper between two
 /// points. With `L = |p2 - p1|`, `e = (p2 - p1) / L`, the tension is `F =
@@ -23,16 +22,14 @@ pub struct TractionLink {
 }
 
 impl TractionLink {
-    /// A link of stiffness `k` (N/m), damping `c` (N s/m) and free length `l0` (m).
+    /// A link on `rod` of stiffness `k` (N/m), damping `c` (N s/m) and free
+    /// length `l0` (m).
     pub fn new(
-        name: impl Into<String>,
-        end1: Attachment,
-        end2: Attachment,
+        rod: Rod,
         stiffness: f64,
         damping: f64,
         free_length: f64,
     ) -> Result<Self, EngineError> {
-        let rod = Rod::new(name, end1, end2);
         non_negative(rod.name(), "stiffness", stiffness)?;
         non_negative(rod.name(), "damping", damping)?;
         positive(rod.name(), "free length", free_length, "m")?;
@@ -53,17 +50,8 @@ impl TractionLink {
 }
 
 impl ForceElement for TractionLink {
-    fn name(&self) -> &str {
-        self.rod.name()
-    }
-    fn bodies(&self) -> &[BodyHandle] {
-        self.rod.bodies()
-    }
-    fn add_forces_in_place(
-        &mut self,
-        ctx: &ForceContext,
-        out: &mut BodyWrenches,
-    ) -> Result<(), EngineError> {
+    crate::element_identity!(rod);
+    fn add_forces_in_place(&mut self, ctx: &ForceContext, out: &mut BodyWrenches) -> ForceResult {
         let (f, line) = self.evaluate(ctx)?;
         self.rod.apply_tension(&line, out, ctx, f);
         Ok(())
@@ -93,6 +81,7 @@ impl ForceElement for TractionLink {
 
 #[cfg(test)]
 mod tests {
+    use super::super::Attachment;
     use super::super::testing::*;
     use super::*;
     use nalgebra::Vector3;
@@ -118,9 +107,11 @@ mod tests {
         let mut s = two_bodies(&q, &qd, |a, b| {
             Box::new(
                 TractionLink::new(
-                    "link",
-                    Attachment::body(a, Vector3::zeros()),
-                    Attachment::body(b, Vector3::zeros()),
+                    Rod::new(
+                        "link",
+                        Attachment::body(a, Vector3::zeros()),
+                        Attachment::body(b, Vector3::zeros()),
+                    ),
                     5e6,
                     1e4,
                     2.0,
@@ -143,9 +134,11 @@ mod tests {
             move |a, b| -> Box<dyn ForceElement> {
                 Box::new(
                     TractionLink::new(
-                        "link",
-                        Attachment::body(a, Vector3::new(1.0, -0.3, 0.2)),
-                        Attachment::axle_box(b, Vector3::new(0.0, 1.0, 0.1)),
+                        Rod::new(
+                            "link",
+                            Attachment::body(a, Vector3::new(1.0, -0.3, 0.2)),
+                            Attachment::axle_box(b, Vector3::new(0.0, 1.0, 0.1)),
+                        ),
                         k,
                         c,
                         2.0,
@@ -168,9 +161,11 @@ mod tests {
         let a = crate::BodyHandle(0);
         let mk = |k, c, l| {
             TractionLink::new(
-                "x",
-                Attachment::body(a, Vector3::zeros()),
-                Attachment::track(a, Vector3::x()),
+                Rod::new(
+                    "x",
+                    Attachment::body(a, Vector3::zeros()),
+                    Attachment::track(a, Vector3::x()),
+                ),
                 k,
                 c,
                 l,

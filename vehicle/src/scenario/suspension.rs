@@ -9,7 +9,7 @@
 
 use engine::{
     Anchor, AntiRollBar, Attachment, BodyHandle, BumpStop, BumpStopSides, BushingParameters,
-    ForceElement, ForceTable, FrameTerms, GeneralBushing, SeriesSpringDamper, TractionLink,
+    ForceElement, ForceTable, FrameTerms, GeneralBushing, Rod, SeriesSpringDamper, TractionLink,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -96,9 +96,7 @@ pub fn engine_element(
             k_n_per_m,
             c_n_s_per_m,
         } => Box::new(SeriesSpringDamper::new(
-            name.clone(),
-            end1,
-            end2,
+            Rod::new(name.clone(), end1, end2),
             *k_n_per_m,
             *c_n_s_per_m,
         )?),
@@ -150,9 +148,7 @@ pub fn engine_element(
             c_n_s_per_m,
             free_length_m,
         } => Box::new(TractionLink::new(
-            name.clone(),
-            end1,
-            end2,
+            Rod::new(name.clone(), end1, end2),
             *k_n_per_m,
             *c_n_s_per_m,
             *free_length_m,
