@@ -7,7 +7,7 @@
 //!   Equations I*, 2nd ed., Springer 1993, II.4-II.6 (step control, initial
 //!   step, the continuous extension of DOPRI5).
 
-use crate::error::IntegratorError;
+use crate::error::{IntegratorError, Result};
 use crate::integrator::{
     Integrator, StepOutcome, check_len, check_start, count_failure, eval_rhs, hairer_initial_step,
 };
@@ -111,12 +111,7 @@ pub struct DormandPrince<P> {
 impl<P: OdeProblem> DormandPrince<P> {
     /// Sets up the integration of `problem` from `(t0, x0)`; evaluates `f(t0, x0)`
     /// and chooses the first step unless [`SolverOptions::initial_step`] is given.
-    pub fn new(
-        problem: P,
-        t0: f64,
-        x0: &[f64],
-        opts: SolverOptions,
-    ) -> Result<Self, IntegratorError> {
+    pub fn new(problem: P, t0: f64, x0: &[f64], opts: SolverOptions) -> Result<Self> {
         let n = check_start(&problem, x0, &opts)?;
         let z = || vec![0.0; n];
         let mut s = Self {
@@ -150,7 +145,7 @@ impl<P: OdeProblem> DormandPrince<P> {
         &self.opts
     }
 
-    fn start(&mut self, t0: f64) -> Result<(), IntegratorError> {
+    fn start(&mut self, t0: f64) -> Result<()> {
         if !t0.is_finite() {
             return Err(IntegratorError::NonFiniteInitialCondition {
                 what: format!("t0 = {t0}"),
@@ -211,7 +206,7 @@ impl<P: OdeProblem> DormandPrince<P> {
 
     /// The six stages after the first, into `k[1..7]` and `x_new`.
     /// Returns `Ok(Err(reason))` on a recoverable RHS failure.
-    fn stages(&mut self, h: f64) -> Result<Result<(), String>, IntegratorError> {
+    fn stages(&mut self, h: f64) -> Result<Result<(), String>> {
         let t = self.t;
         for stage in 1..7 {
             let (done, rest) = self.k.split_at_mut(stage);
@@ -255,7 +250,7 @@ impl<P: OdeProblem> DormandPrince<P> {
 }
 
 impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
-    fn step(&mut self) -> Result<StepOutcome, IntegratorError> {
+    fn step(&mut self) -> Result<StepOutcome> {
         let mut failures = 0u32;
         loop {
             let t = self.t;
@@ -405,7 +400,7 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
         5
     }
 
-    fn interpolate_in_place(&self, t: f64, out: &mut [f64]) -> Result<(), IntegratorError> {
+    fn interpolate_in_place(&self, t: f64, out: &mut [f64]) -> Result<()> {
         check_len("out", self.n, out.len())?;
         let (a, b) = (self.t_prev, self.t);
         let span = b - a;
@@ -432,7 +427,7 @@ impl<P: OdeProblem> Integrator<P> for DormandPrince<P> {
 
     crate::integrator::shared_integrator_accessors!();
 
-    fn reinit(&mut self, t: f64, x: &[f64]) -> Result<(), IntegratorError> {
+    fn reinit(&mut self, t: f64, x: &[f64]) -> Result<()> {
         check_len("x", self.n, x.len())?;
         self.x.copy_from_slice(x);
         self.rejected_last = false;

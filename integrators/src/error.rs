@@ -2,6 +2,10 @@
 
 use crate::problem::RhsError;
 
+/// The result of an integrator operation (as `std::io::Result`): `E`
+/// defaults to [`IntegratorError`].
+pub type Result<T, E = IntegratorError> = std::result::Result<T, E>;
+
 /// Why an integration stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegratorError {

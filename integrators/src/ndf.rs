@@ -248,12 +248,7 @@ impl<P: OdeProblem> Ndf<P> {
     /// Sets up the integration of `problem` from `(t0, x0)`: checks the
     /// options, chooses dense or sparse linear algebra, evaluates `f(t0, x0)`
     /// and the first step size (ode15s's rule unless given).
-    pub fn new(
-        problem: P,
-        t0: f64,
-        x0: &[f64],
-        opts: SolverOptions,
-    ) -> Result<Self, IntegratorError> {
+    pub fn new(problem: P, t0: f64, x0: &[f64], opts: SolverOptions) -> crate::error::Result<Self> {
         let n = check_start(&problem, x0, &opts)?;
         let pattern = problem.sparsity();
         if let Some(p) = &pattern {
