@@ -186,8 +186,10 @@ impl GeneralBushing {
     }
 
     /// The element axes (columns, global) for the state in `ctx`: the
-    /// frame's rotation times the parameters' axes.
-    #[inline]
+    /// frame's rotation times the parameters' axes. Always inlined: as a
+    /// call (with [`ElementFrame::rotation`] no longer inlined into
+    /// `evaluate`) it cost 0.5 % of the bogie KEC simulation's instructions.
+    #[inline(always)]
     fn axes(&self, ctx: &ForceContext) -> Matrix3<f64> {
         // `R * I` would give `R` (up to the sign of zero entries).
         if self.own_axes {
