@@ -131,11 +131,7 @@ mod tests {
     /// and the opposite on b.
     #[test]
     fn moment_matches_hand_calculation() {
-        let mut q = [0.0; 12];
-        q[0] = 5.0;
-        q[6] = 5.0;
-        q[2] = 1.8;
-        q[8] = 0.6;
+        let mut q = positions([5.0, 0.0, 1.8], [5.0, 0.0, 0.6]);
         q[3] = 0.002;
         q[9] = 0.012;
         let mut s = two_bodies(&q, &[0.0; 12], bar(2.5e6, 0.0));

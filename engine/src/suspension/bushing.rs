@@ -359,12 +359,8 @@ mod tests {
     /// = K (p2 - p1 - d0) + f0 component by component.
     #[test]
     fn force_matches_hand_calculation() {
-        let mut q = [0.0; 12];
-        q[0] = 5.0;
-        q[6] = 5.0;
-        q[2] = 0.80; // a above b by 0.3 m
-        q[8] = 0.50;
-        q[7] = 0.004; // b 4 mm to the left
+        // a above b by 0.3 m, b 4 mm to the left.
+        let q = positions([5.0, 0.0, 0.80], [5.0, 0.004, 0.50]);
         let mut sys = two_bodies(&q, &[0.0; 12], |a, b| {
             Box::new(
                 GeneralBushing::new(

@@ -554,6 +554,15 @@ pub(crate) mod testing {
             .unwrap()
     }
 
+    /// The coordinates (12 values) of two unrotated bodies at `a` and `b`
+    /// (`[s, y, z]` each: arc length, lateral, vertical, m).
+    pub fn positions(a: [f64; 3], b: [f64; 3]) -> [f64; 12] {
+        let mut q = [0.0; 12];
+        q[..3].copy_from_slice(&a);
+        q[6..9].copy_from_slice(&b);
+        q
+    }
+
     /// Two free bodies (no gravity) with states `q` (12 values) and the element.
     pub fn two_bodies(
         q: &[f64; 12],

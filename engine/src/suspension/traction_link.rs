@@ -97,11 +97,7 @@ mod tests {
     /// adds c * (relative x velocity).
     #[test]
     fn force_matches_hand_calculation() {
-        let mut q = [0.0; 12];
-        q[0] = 5.0;
-        q[6] = 7.0 + 0.003;
-        q[2] = 0.5;
-        q[8] = 0.5;
+        let q = positions([5.0, 0.0, 0.5], [7.0 + 0.003, 0.0, 0.5]);
         let mut qd = [0.0; 12];
         qd[6] = 0.01;
         let mut s = two_bodies(&q, &qd, |a, b| {
