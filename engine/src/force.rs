@@ -214,7 +214,9 @@ impl BodyWrenches {
 }
 
 /// A force element. Implementations must not allocate in
-/// [`ForceElement::add_forces_in_place`].
+/// [`ForceElement::add_forces_in_place`]. [`crate::element_identity!`]
+/// writes [`ForceElement::name`] and [`ForceElement::bodies`] (every element
+/// of the workspace uses it).
 pub trait ForceElement: Send {
     /// Name for outputs and errors.
     fn name(&self) -> &str;
