@@ -16,36 +16,92 @@ use crate::problem::SparsityPattern;
 /// lower `L` below the diagonal, `U` on and above). Returns the index of a
 /// zero (or non-finite) pivot column on failure.
 /// A pivot counts as zero if it is not above `1e-14` times the largest
-/// entry of `a` (or not finite).
+/// entry of `a` (or not finite). Sizes 1 to 8 run the fixed-size kernel
+/// [`lu_factor_fixed`] (same pivoting and arithmetic, same bits).
 pub fn lu_factor_in_place(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
-    let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    factor_with_threshold(a, n, piv, scale * 1e-14)
-}
-
-/// The one LU kernel of the crate (and of the engine): partial pivoting,
-/// column-oriented on column-major storage (Golub and Van Loan, Alg. 3.4.1);
-/// fails at the first pivot not above `tiny` (or not finite).
-fn factor_with_threshold(
-    a: &mut [f64],
-    n: usize,
-    piv: &mut [usize],
-    tiny: f64,
-) -> Result<(), usize> {
-    // Constant sizes let the compiler unroll the tiny loops of small clusters.
     match n {
-        1 => factor_impl(a, 1, piv, tiny),
-        2 => factor_impl(a, 2, piv, tiny),
-        3 => factor_impl(a, 3, piv, tiny),
-        4 => factor_impl(a, 4, piv, tiny),
-        5 => factor_impl(a, 5, piv, tiny),
-        6 => factor_impl(a, 6, piv, tiny),
-        7 => factor_impl(a, 7, piv, tiny),
-        8 => factor_impl(a, 8, piv, tiny),
-        _ => factor_impl(a, n, piv, tiny),
+        1 => lu_factor_fixed::<1>(a, piv),
+        2 => lu_factor_fixed::<2>(a, piv),
+        3 => lu_factor_fixed::<3>(a, piv),
+        4 => lu_factor_fixed::<4>(a, piv),
+        5 => lu_factor_fixed::<5>(a, piv),
+        6 => lu_factor_fixed::<6>(a, piv),
+        7 => lu_factor_fixed::<7>(a, piv),
+        8 => lu_factor_fixed::<8>(a, piv),
+        _ => {
+            let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            factor_impl(a, n, piv, scale * 1e-14)
+        }
     }
 }
 
+/// [`lu_factor_in_place`] for a size `N` known at compile time: the
+/// column-major `a[..N * N]` is factored as `N` arrays of `N` (no index
+/// arithmetic or bounds checks left in the loops, which unroll), with the
+/// same pivoting, threshold and operations in the same order as the
+/// run-time-size kernel, so the factors are bit-identical. Inlined into its
+/// caller: meant for the engine's cluster kernels whose sizes are constants.
 #[inline(always)]
+pub fn lu_factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(), usize> {
+    let cols: &mut [[f64; N]; N] = a[..N * N]
+        .as_chunks_mut::<N>()
+        .0
+        .try_into()
+        .expect("N columns of N");
+    let piv: &mut [usize; N] = (&mut piv[..N]).try_into().expect("N pivots");
+    let scale = cols
+        .as_flattened()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    factor_fixed(cols, piv, scale * 1e-14)
+}
+
+/// The fixed-size twin of [`factor_impl`] (same operations, same order).
+#[inline(always)]
+fn factor_fixed<const N: usize>(
+    a: &mut [[f64; N]; N],
+    piv: &mut [usize; N],
+    tiny: f64,
+) -> Result<(), usize> {
+    for k in 0..N {
+        let (mut p, mut best) = (k, -1.0f64);
+        for i in k..N {
+            let v = a[k][i].abs();
+            if v > best {
+                (p, best) = (i, v);
+            }
+        }
+        // Also catches NaN (then `best > tiny` is false) and infinity.
+        if best.partial_cmp(&tiny) != Some(std::cmp::Ordering::Greater) || !best.is_finite() {
+            return Err(k);
+        }
+        piv[k] = p;
+        if p != k {
+            for col in a.iter_mut() {
+                col.swap(k, p);
+            }
+        }
+        let d = 1.0 / a[k][k];
+        for i in k + 1..N {
+            a[k][i] *= d;
+        }
+        let lk = a[k];
+        for colj in a[k + 1..].iter_mut() {
+            let akj = colj[k];
+            if akj != 0.0 {
+                for i in k + 1..N {
+                    colj[i] -= lk[i] * akj;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The LU kernel for run-time sizes: partial pivoting, column-oriented on
+/// column-major storage (Golub and Van Loan, Alg. 3.4.1); fails at the
+/// first pivot not above `tiny` (or not finite). [`factor_fixed`] is its
+/// compile-time-size twin.
 fn factor_impl(a: &mut [f64], n: usize, piv: &mut [usize], tiny: f64) -> Result<(), usize> {
     let a = &mut a[..n * n];
     let piv = &mut piv[..n];
@@ -87,22 +143,56 @@ fn factor_impl(a: &mut [f64], n: usize, piv: &mut [usize], tiny: f64) -> Result<
     Ok(())
 }
 
-/// Solves `A x = b` in place with the factors of [`lu_factor_in_place`].
+/// Solves `A x = b` in place with the factors of [`lu_factor_in_place`]
+/// (sizes 1 to 8 through [`lu_solve_fixed`]).
 pub fn lu_solve_in_place(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     match n {
-        1 => solve_impl(lu, 1, piv, b),
-        2 => solve_impl(lu, 2, piv, b),
-        3 => solve_impl(lu, 3, piv, b),
-        4 => solve_impl(lu, 4, piv, b),
-        5 => solve_impl(lu, 5, piv, b),
-        6 => solve_impl(lu, 6, piv, b),
-        7 => solve_impl(lu, 7, piv, b),
-        8 => solve_impl(lu, 8, piv, b),
+        1 => lu_solve_fixed::<1>(lu, piv, b),
+        2 => lu_solve_fixed::<2>(lu, piv, b),
+        3 => lu_solve_fixed::<3>(lu, piv, b),
+        4 => lu_solve_fixed::<4>(lu, piv, b),
+        5 => lu_solve_fixed::<5>(lu, piv, b),
+        6 => lu_solve_fixed::<6>(lu, piv, b),
+        7 => lu_solve_fixed::<7>(lu, piv, b),
+        8 => lu_solve_fixed::<8>(lu, piv, b),
         _ => solve_impl(lu, n, piv, b),
     }
 }
 
+/// [`lu_solve_in_place`] for a size `N` known at compile time (same
+/// operations in the same order; inlined, see [`lu_factor_fixed`]).
 #[inline(always)]
+pub fn lu_solve_fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64]) {
+    let lu: &[[f64; N]; N] = lu[..N * N]
+        .as_chunks::<N>()
+        .0
+        .try_into()
+        .expect("N columns of N");
+    let piv: &[usize; N] = piv[..N].try_into().expect("N pivots");
+    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("N entries");
+    for k in 0..N {
+        let p = piv[k];
+        if p != k {
+            b.swap(k, p);
+        }
+    }
+    for j in 0..N {
+        let bj = b[j];
+        if bj != 0.0 {
+            for i in j + 1..N {
+                b[i] -= lu[j][i] * bj;
+            }
+        }
+    }
+    for j in (0..N).rev() {
+        let bj = b[j] / lu[j][j];
+        b[j] = bj;
+        for i in 0..j {
+            b[i] -= lu[j][i] * bj;
+        }
+    }
+}
+
 fn solve_impl(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     let lu = &lu[..n * n];
     let b = &mut b[..n];
@@ -133,22 +223,50 @@ fn solve_impl(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     }
 }
 
-/// Solves `A^T x = b` in place with the factors of [`lu_factor_in_place`].
+/// Solves `A^T x = b` in place with the factors of [`lu_factor_in_place`]
+/// (sizes 1 to 8 through [`lu_solve_transpose_fixed`]).
 pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     match n {
-        1 => solve_t_impl(lu, 1, piv, b),
-        2 => solve_t_impl(lu, 2, piv, b),
-        3 => solve_t_impl(lu, 3, piv, b),
-        4 => solve_t_impl(lu, 4, piv, b),
-        5 => solve_t_impl(lu, 5, piv, b),
-        6 => solve_t_impl(lu, 6, piv, b),
-        7 => solve_t_impl(lu, 7, piv, b),
-        8 => solve_t_impl(lu, 8, piv, b),
+        1 => lu_solve_transpose_fixed::<1>(lu, piv, b),
+        2 => lu_solve_transpose_fixed::<2>(lu, piv, b),
+        3 => lu_solve_transpose_fixed::<3>(lu, piv, b),
+        4 => lu_solve_transpose_fixed::<4>(lu, piv, b),
+        5 => lu_solve_transpose_fixed::<5>(lu, piv, b),
+        6 => lu_solve_transpose_fixed::<6>(lu, piv, b),
+        7 => lu_solve_transpose_fixed::<7>(lu, piv, b),
+        8 => lu_solve_transpose_fixed::<8>(lu, piv, b),
         _ => solve_t_impl(lu, n, piv, b),
     }
 }
 
+/// [`lu_solve_transpose_in_place`] for a size `N` known at compile time
+/// (same operations in the same order; inlined, see [`lu_factor_fixed`]).
 #[inline(always)]
+pub fn lu_solve_transpose_fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64]) {
+    let lu: &[[f64; N]; N] = lu[..N * N]
+        .as_chunks::<N>()
+        .0
+        .try_into()
+        .expect("N columns of N");
+    let piv: &[usize; N] = piv[..N].try_into().expect("N pivots");
+    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("N entries");
+    for (j, col) in lu.iter().enumerate() {
+        let s: f64 = col[..j].iter().zip(&b[..j]).map(|(u, x)| u * x).sum();
+        b[j] = (b[j] - s) / col[j];
+    }
+    for (j, col) in lu.iter().enumerate().rev() {
+        let s: f64 = col[j + 1..]
+            .iter()
+            .zip(&b[j + 1..])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[j] -= s;
+    }
+    for k in (0..N).rev() {
+        b.swap(k, piv[k]);
+    }
+}
+
 fn solve_t_impl(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     // A = P L U  =>  A^T = U^T L^T P^T.
     let lu = &lu[..n * n];
@@ -203,7 +321,7 @@ impl DenseLu {
     /// it is singular (a zero or non-finite pivot).
     pub fn factor_in_place(&mut self) -> bool {
         let n = self.n;
-        if factor_with_threshold(&mut self.lu, n, &mut self.piv, 0.0).is_err() {
+        if factor_impl(&mut self.lu, n, &mut self.piv, 0.0).is_err() {
             return false;
         }
         for k in 0..n {
@@ -483,6 +601,56 @@ mod tests {
         assert!(lu_factor_in_place(&mut z, 2, &mut [0; 2]).is_err());
         let mut nan = vec![f64::NAN, 0.0, 0.0, 1.0];
         assert!(lu_factor_in_place(&mut nan, 2, &mut [0; 2]).is_err());
+    }
+
+    /// The fixed-size kernels against the run-time-size ones (the kernel
+    /// every size used before): the same bits, pivots and failures.
+    #[test]
+    fn fixed_size_kernels_are_bit_identical_to_the_run_time_kernels() {
+        fn one<const N: usize>(seed: &mut u64) {
+            let n = std::hint::black_box(N);
+            let mut a: Vec<f64> = (0..N * N).map(|_| lcg(seed)).collect();
+            // Ties, zeros (the skipped updates) and a forced interchange.
+            a[0] = 0.0;
+            if N > 2 {
+                a[1] = a[2];
+                a[N] = 0.0;
+            }
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let (mut f, mut pf) = (a.clone(), vec![0; N]);
+            let (mut r, mut pr) = (a.clone(), vec![0; N]);
+            let rf = lu_factor_fixed::<N>(&mut f, &mut pf);
+            let rr = factor_impl(&mut r, n, &mut pr, scale * 1e-14);
+            assert_eq!(rf, rr);
+            if rf.is_err() {
+                return;
+            }
+            assert_eq!(pf, pr);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&f), bits(&r), "n = {N}");
+            let b: Vec<f64> = (0..N)
+                .map(|i| if i == 1 { 0.0 } else { lcg(seed) })
+                .collect();
+            let (mut x1, mut x2) = (b.clone(), b.clone());
+            lu_solve_fixed::<N>(&f, &pf, &mut x1);
+            solve_impl(&r, n, &pr, &mut x2);
+            assert_eq!(bits(&x1), bits(&x2));
+            let (mut x1, mut x2) = (b.clone(), b);
+            lu_solve_transpose_fixed::<N>(&f, &pf, &mut x1);
+            solve_t_impl(&r, n, &pr, &mut x2);
+            assert_eq!(bits(&x1), bits(&x2));
+        }
+        let mut seed = 11;
+        for _ in 0..50 {
+            one::<1>(&mut seed);
+            one::<2>(&mut seed);
+            one::<3>(&mut seed);
+            one::<4>(&mut seed);
+            one::<5>(&mut seed);
+            one::<6>(&mut seed);
+            one::<7>(&mut seed);
+            one::<8>(&mut seed);
+        }
     }
 
     fn lcg(seed: &mut u64) -> f64 {
