@@ -40,7 +40,7 @@ fn cylinder_wheel() -> PathBuf {
     for i in 0..=1300 {
         s.push_str(&format!("{:.4},0\n", -70.0 + 0.1 * i as f64));
     }
-    std::fs::write(&p, s).unwrap();
+    common::write_atomic(&p, s);
     p
 }
 
@@ -63,7 +63,7 @@ fn crowned_rail(r_mm: f64) -> PathBuf {
         };
         s.push_str(&format!("{y:.4},{z:.12}\n"));
     }
-    std::fs::write(&p, s).unwrap();
+    common::write_atomic(&p, s);
     p
 }
 

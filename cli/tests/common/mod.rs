@@ -17,6 +17,21 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Writes `contents` to `path` through a uniquely named file in the same
+/// folder and a rename, so tests running in parallel that (re)write the
+/// same shared input never see it half written (a reader sees the old or
+/// the new file, both complete).
+pub fn write_atomic(path: &Path, contents: impl AsRef<[u8]>) {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let mut name = path.file_name().expect("a file path").to_os_string();
+    name.push(format!(".{}.{n}.part", std::process::id()));
+    let part = path.with_file_name(name);
+    std::fs::write(&part, contents).unwrap();
+    std::fs::rename(&part, path).unwrap();
+}
+
 /// The shipped scenarios' folder.
 pub fn scenarios() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
