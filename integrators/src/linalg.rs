@@ -35,73 +35,21 @@ pub fn lu_factor_in_place(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<
     }
 }
 
-/// [`lu_factor_in_place`] for a size `N` known at compile time: the
-/// column-major `a[..N * N]` is factored as `N` arrays of `N` (no index
-/// arithmetic or bounds checks left in the loops, which unroll), with the
-/// same pivoting, threshold and operations in the same order as the
-/// run-time-size kernel, so the factors are bit-identical. Inlined into its
-/// caller: meant for the engine's cluster kernels whose sizes are constants.
+/// [`lu_factor_in_place`] for a size `N` known at compile time: the same
+/// kernel with the size a constant, inlined into its caller (the loops
+/// unroll and their bounds checks fold): meant for the engine's cluster
+/// kernels whose sizes are constants.
 #[inline(always)]
 pub fn lu_factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(), usize> {
-    let cols: &mut [[f64; N]; N] = a[..N * N]
-        .as_chunks_mut::<N>()
-        .0
-        .try_into()
-        .expect("N columns of N");
-    let piv: &mut [usize; N] = (&mut piv[..N]).try_into().expect("N pivots");
-    let scale = cols
-        .as_flattened()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    factor_fixed(cols, piv, scale * 1e-14)
+    let scale = a[..N * N].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    factor_impl(a, N, piv, scale * 1e-14)
 }
 
-/// The fixed-size twin of [`factor_impl`] (same operations, same order).
+/// The LU kernel: partial pivoting, column-oriented on column-major
+/// storage (Golub and Van Loan, Alg. 3.4.1); fails at the first pivot not
+/// above `tiny` (or not finite). Inlined so that a constant `n` (the
+/// fixed-size entry points, the size dispatch) specialises it.
 #[inline(always)]
-fn factor_fixed<const N: usize>(
-    a: &mut [[f64; N]; N],
-    piv: &mut [usize; N],
-    tiny: f64,
-) -> Result<(), usize> {
-    for k in 0..N {
-        let (mut p, mut best) = (k, -1.0f64);
-        for i in k..N {
-            let v = a[k][i].abs();
-            if v > best {
-                (p, best) = (i, v);
-            }
-        }
-        // Also catches NaN (then `best > tiny` is false) and infinity.
-        if best.partial_cmp(&tiny) != Some(std::cmp::Ordering::Greater) || !best.is_finite() {
-            return Err(k);
-        }
-        piv[k] = p;
-        if p != k {
-            for col in a.iter_mut() {
-                col.swap(k, p);
-            }
-        }
-        let d = 1.0 / a[k][k];
-        for i in k + 1..N {
-            a[k][i] *= d;
-        }
-        let lk = a[k];
-        for colj in a[k + 1..].iter_mut() {
-            let akj = colj[k];
-            if akj != 0.0 {
-                for i in k + 1..N {
-                    colj[i] -= lk[i] * akj;
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The LU kernel for run-time sizes: partial pivoting, column-oriented on
-/// column-major storage (Golub and Van Loan, Alg. 3.4.1); fails at the
-/// first pivot not above `tiny` (or not finite). [`factor_fixed`] is its
-/// compile-time-size twin.
 fn factor_impl(a: &mut [f64], n: usize, piv: &mut [usize], tiny: f64) -> Result<(), usize> {
     let a = &mut a[..n * n];
     let piv = &mut piv[..n];
@@ -159,40 +107,14 @@ pub fn lu_solve_in_place(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     }
 }
 
-/// [`lu_solve_in_place`] for a size `N` known at compile time (same
-/// operations in the same order; inlined, see [`lu_factor_fixed`]).
+/// [`lu_solve_in_place`] for a size `N` known at compile time (the same
+/// kernel with a constant size, inlined; see [`lu_factor_fixed`]).
 #[inline(always)]
 pub fn lu_solve_fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64]) {
-    let lu: &[[f64; N]; N] = lu[..N * N]
-        .as_chunks::<N>()
-        .0
-        .try_into()
-        .expect("N columns of N");
-    let piv: &[usize; N] = piv[..N].try_into().expect("N pivots");
-    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("N entries");
-    for k in 0..N {
-        let p = piv[k];
-        if p != k {
-            b.swap(k, p);
-        }
-    }
-    for j in 0..N {
-        let bj = b[j];
-        if bj != 0.0 {
-            for i in j + 1..N {
-                b[i] -= lu[j][i] * bj;
-            }
-        }
-    }
-    for j in (0..N).rev() {
-        let bj = b[j] / lu[j][j];
-        b[j] = bj;
-        for i in 0..j {
-            b[i] -= lu[j][i] * bj;
-        }
-    }
+    solve_impl(lu, N, piv, b)
 }
 
+#[inline(always)]
 fn solve_impl(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     let lu = &lu[..n * n];
     let b = &mut b[..n];
@@ -240,33 +162,13 @@ pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, piv: &[usize], b: &mut 
 }
 
 /// [`lu_solve_transpose_in_place`] for a size `N` known at compile time
-/// (same operations in the same order; inlined, see [`lu_factor_fixed`]).
+/// (the same kernel with a constant size, inlined; see [`lu_factor_fixed`]).
 #[inline(always)]
 pub fn lu_solve_transpose_fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64]) {
-    let lu: &[[f64; N]; N] = lu[..N * N]
-        .as_chunks::<N>()
-        .0
-        .try_into()
-        .expect("N columns of N");
-    let piv: &[usize; N] = piv[..N].try_into().expect("N pivots");
-    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("N entries");
-    for (j, col) in lu.iter().enumerate() {
-        let s: f64 = col[..j].iter().zip(&b[..j]).map(|(u, x)| u * x).sum();
-        b[j] = (b[j] - s) / col[j];
-    }
-    for (j, col) in lu.iter().enumerate().rev() {
-        let s: f64 = col[j + 1..]
-            .iter()
-            .zip(&b[j + 1..])
-            .map(|(l, x)| l * x)
-            .sum();
-        b[j] -= s;
-    }
-    for k in (0..N).rev() {
-        b.swap(k, piv[k]);
-    }
+    solve_t_impl(lu, N, piv, b)
 }
 
+#[inline(always)]
 fn solve_t_impl(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     // A = P L U  =>  A^T = U^T L^T P^T.
     let lu = &lu[..n * n];
