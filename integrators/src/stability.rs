@@ -101,7 +101,15 @@ const RAY_RATIO: f64 = 1.03;
 pub fn stable_radius(k: usize, kappa: f64, lambda: C, r_max: f64) -> f64 {
     let r_max = r_max.min(RAY_MAX);
     let dir = lambda / lambda.norm();
-    let stable = |r: f64| is_stable(k, kappa, dir * r);
+    // The polynomial at z = 0 once per ray: only its `ζ^{k+1}` coefficient
+    // depends on z (`- z`), so each sample subtracts z from it, the same
+    // operations as [`is_stable`]'s fresh polynomial (the same bits).
+    let base = characteristic_polynomial(k, kappa, C::new(0.0, 0.0));
+    let stable = |r: f64| {
+        let mut c = base;
+        c[k + 1] -= dir * r;
+        roots_inside_unit_circle(&c, k + 1)
+    };
     if !stable(RAY_MIN) {
         return 0.0;
     }
