@@ -5,7 +5,7 @@
 //! index-1 form.
 
 use integrators::linalg::{lu_factor_in_place, lu_solve_in_place};
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::clustering::cluster_name;
 use super::partitioned::{get_at, set_at};
@@ -105,15 +105,14 @@ impl System {
         } else if self.clusters[k].bodies.len() == 1 {
             // A free body: M qddot = Q with the fixed-size 6x6 Cholesky factor.
             let b = self.clusters[k].bodies[0];
-            let Some(ch) = self.gen_mass[b].cholesky() else {
+            let Some(a) = cholesky_solve_6(&self.gen_mass[b], &self.gen_force[b]) else {
                 return Err(EngineError::Singular {
                     time: t,
                     constraint: self.bodies[b].name.clone(),
                     what: "mass matrix".into(),
                 });
             };
-            let a = ch.solve(&self.gen_force[b]);
-            self.qdd[body_coords(b)].copy_from_slice(a.as_slice());
+            self.qdd[body_coords(b)].copy_from_slice(&a);
             return Ok(());
         }
         let cl = &mut self.clusters[k];
@@ -294,5 +293,105 @@ impl System {
             f.add_forces_in_place(&c, &mut self.wrenches)?;
         }
         Ok(())
+    }
+}
+
+/// `M^-1 q` for a symmetric positive definite 6x6 `M` (its lower triangle
+/// read) by Cholesky, `None` where `M` is not positive definite: the
+/// operations of nalgebra's `Cholesky::new` and `Cholesky::solve` in the
+/// same order (the column updates `-l_jk col_k + col_j`, the square root of
+/// a non-negative, non-zero diagonal, the division of the column below it;
+/// forward substitution by columns, then the transposed one with its dot
+/// products summed in order from zero), so the same bits, on arrays that
+/// the compiler unrolls (nalgebra's generic views cost about twice).
+#[inline]
+fn cholesky_solve_6(m: &Matrix6<f64>, q: &Vector6<f64>) -> Option<[f64; 6]> {
+    // Column-major, l[j][i] = L(i, j).
+    let mut l = [[0.0f64; 6]; 6];
+    for (j, col) in l.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate().skip(j) {
+            *v = m[(i, j)];
+        }
+    }
+    for j in 0..6 {
+        let (done, rest) = l.split_at_mut(j);
+        let col_j = &mut rest[0];
+        for col_k in done.iter() {
+            let factor = -col_k[j];
+            for i in j..6 {
+                col_j[i] = factor * col_k[i] + col_j[i];
+            }
+        }
+        let diag = col_j[j];
+        // nalgebra: zero, negative or NaN diagonal -> not positive definite.
+        if diag == 0.0 || !(diag >= 0.0) {
+            return None;
+        }
+        let denom = diag.sqrt();
+        col_j[j] = denom;
+        for v in &mut col_j[j + 1..] {
+            *v /= denom;
+        }
+    }
+    let mut b: [f64; 6] = std::array::from_fn(|i| q[i]);
+    for i in 0..6 {
+        let coeff = b[i] / l[i][i];
+        b[i] = coeff;
+        for r in i + 1..6 {
+            b[r] = -coeff * l[i][r] + b[r];
+        }
+    }
+    for i in (0..6).rev() {
+        let mut dot = 0.0;
+        for r in i + 1..6 {
+            dot += l[i][r] * b[r];
+        }
+        b[i] = (b[i] - dot) / l[i][i];
+    }
+    Some(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cholesky_solve_6;
+    use nalgebra::{Matrix6, Vector6};
+
+    /// Bit for bit nalgebra's `cholesky().solve()` on positive definite
+    /// matrices of mixed scales (a projected Newton-Euler block is one), and
+    /// `None` where nalgebra's is.
+    #[test]
+    fn cholesky_solve_6_matches_nalgebra_bit_for_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..2000 {
+            let a = Matrix6::from_fn(|_, _| rnd());
+            let scales = Vector6::from_fn(|i, _| 10f64.powi(((case + i) % 7) as i32 - 2));
+            let d = Matrix6::from_diagonal(&scales);
+            let m = d * (a * a.transpose() + Matrix6::identity() * 1e-3) * d;
+            let q = Vector6::from_fn(|_, _| rnd() * 1e3);
+            let want = m.cholesky().map(|c| c.solve(&q));
+            let got = cholesky_solve_6(&m, &q);
+            match (want, got) {
+                (Some(w), Some(g)) => {
+                    for i in 0..6 {
+                        assert_eq!(w[i].to_bits(), g[i].to_bits(), "case {case} row {i}");
+                    }
+                }
+                (None, None) => {}
+                (w, g) => panic!("case {case}: nalgebra {w:?}, ours {g:?}"),
+            }
+        }
+        // Not positive definite: a zero, a negative and a NaN pivot.
+        for bad in [0.0, -1.0, f64::NAN] {
+            let mut m = Matrix6::<f64>::identity();
+            m[(3, 3)] = bad;
+            assert!(m.cholesky().is_none());
+            assert!(cholesky_solve_6(&m, &Vector6::repeat(1.0)).is_none());
+        }
     }
 }
