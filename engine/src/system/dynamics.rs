@@ -299,7 +299,7 @@ impl System {
 /// `M^-1 q` for a symmetric positive definite 6x6 `M` (its lower triangle
 /// read) by Cholesky, `None` where `M` is not positive definite: the
 /// operations of nalgebra's `Cholesky::new` and `Cholesky::solve` in the
-/// same order (the column updates `-l_jk col_k + col_j`, the square root of
+/// same order (the column updates `col_j + (-l_jk) col_k`, the square root of
 /// a non-negative, non-zero diagonal, the division of the column below it;
 /// forward substitution by columns, then the transposed one with its dot
 /// products summed in order from zero), so the same bits, on arrays that
@@ -319,12 +319,12 @@ fn cholesky_solve_6(m: &Matrix6<f64>, q: &Vector6<f64>) -> Option<[f64; 6]> {
         for col_k in done.iter() {
             let factor = -col_k[j];
             for i in j..6 {
-                col_j[i] = factor * col_k[i] + col_j[i];
+                col_j[i] += factor * col_k[i];
             }
         }
         let diag = col_j[j];
         // nalgebra: zero, negative or NaN diagonal -> not positive definite.
-        if diag == 0.0 || !(diag >= 0.0) {
+        if diag.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let denom = diag.sqrt();
@@ -338,7 +338,7 @@ fn cholesky_solve_6(m: &Matrix6<f64>, q: &Vector6<f64>) -> Option<[f64; 6]> {
         let coeff = b[i] / l[i][i];
         b[i] = coeff;
         for r in i + 1..6 {
-            b[r] = -coeff * l[i][r] + b[r];
+            b[r] += -coeff * l[i][r];
         }
     }
     for i in (0..6).rev() {
