@@ -243,11 +243,10 @@ impl KalkerCoefficients {
             }
         } else {
             let i = interval(x);
-            let slopes = &*SLOPES;
             for (k, ck) in c.iter_mut().enumerate() {
                 let mut inv = [0.0; 3];
                 for (j, invj) in inv.iter_mut().enumerate() {
-                    *invj = 1.0 / pchip_with_slopes(&TABLE[k][j], &slopes[k][j], i, x);
+                    *invj = 1.0 / pchip(&TABLE[k][j], i, x);
                 }
                 *ck = 1.0 / quadratic_in_nu(inv, nu);
             }
@@ -401,24 +400,12 @@ fn pchip_slope(y: &[f64; NODES], i: usize) -> f64 {
     }
 }
 
-/// [`pchip_slope`] at every node of every series of [`TABLE`], computed
-/// once (the same function, so the same bits as computing them per call;
-/// the Hertz-shape cache misses of the KEC contact interpolate all twelve
-/// series, and the slopes were about half of that).
-static SLOPES: std::sync::LazyLock<[[[f64; NODES]; 3]; 4]> = std::sync::LazyLock::new(|| {
-    std::array::from_fn(|k| {
-        std::array::from_fn(|j| std::array::from_fn(|i| pchip_slope(&TABLE[k][j], i)))
-    })
-});
-
-/// PCHIP value on interval `i` at `x` of the data `y` with node slopes `m`
-/// ([`pchip_slope`]).
-#[inline]
-fn pchip_with_slopes(y: &[f64; NODES], m: &[f64; NODES], i: usize, x: f64) -> f64 {
+/// PCHIP value on interval `i` at `x`.
+fn pchip(y: &[f64; NODES], i: usize, x: f64) -> f64 {
     let x0 = node_x(i);
     let hh = node_x(i + 1) - x0;
     let t = ((x - x0) / hh).clamp(0.0, 1.0);
-    let (m0, m1) = (m[i], m[i + 1]);
+    let (m0, m1) = (pchip_slope(y, i), pchip_slope(y, i + 1));
     let [h00, h10, h01, h11] = crate::hermite::basis(t);
     h00 * y[i] + h10 * hh * m0 + h01 * y[i + 1] + h11 * hh * m1
 }
