@@ -1,8 +1,9 @@
 //! The bad-input corpus in `tests/bad-input/`: each `NAME.expect` gives the
 //! command line (`args:`, with `{file}` the case's input, `{dir}` the corpus
 //! folder and `{tmp}` a scratch folder) and the texts the error message must
-//! contain (`expect:`). Every case must exit non-zero, name what is wrong,
-//! and never panic.
+//! contain (`expect:`), or a text and the range the number right after it
+//! must lie in (`expect_range: TEXT | LO HI`). Every case must exit
+//! non-zero, name what is wrong, and never panic.
 
 mod common;
 
@@ -39,6 +40,7 @@ fn every_bad_input_gives_its_message_and_no_panic() {
         std::fs::create_dir_all(&tmp).unwrap();
         let mut args = Vec::new();
         let mut expects = Vec::new();
+        let mut ranges = Vec::new();
         for line in spec.lines() {
             if let Some(a) = line.strip_prefix("args:") {
                 args = a
@@ -51,10 +53,12 @@ fn every_bad_input_gives_its_message_and_no_panic() {
                     .collect();
             } else if let Some(e) = line.strip_prefix("expect:") {
                 expects.push(e.trim().to_string());
+            } else if let Some(e) = line.strip_prefix("expect_range:") {
+                ranges.push(parse_range(&stem, e));
             }
         }
         assert!(
-            !args.is_empty() && !expects.is_empty(),
+            !args.is_empty() && (!expects.is_empty() || !ranges.is_empty()),
             "{stem}: malformed .expect"
         );
         let out = railkec().args(&args).output().unwrap();
@@ -72,6 +76,39 @@ fn every_bad_input_gives_its_message_and_no_panic() {
                 ));
             }
         }
+        for (prefix, lo, hi) in &ranges {
+            let v = stderr.split_once(prefix.as_str()).and_then(|(_, rest)| {
+                let end = rest
+                    .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+                    .unwrap_or(rest.len());
+                rest[..end].parse::<f64>().ok()
+            });
+            match v {
+                Some(v) if (*lo..=*hi).contains(&v) => {}
+                Some(v) => failures.push(format!(
+                    "{stem}: {prefix:?} is followed by {v}, outside [{lo}, {hi}]; stderr was:\n{stderr}"
+                )),
+                None => failures.push(format!(
+                    "{stem}: message lacks {prefix:?} followed by a number; stderr was:\n{stderr}"
+                )),
+            }
+        }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// `TEXT | LO HI` of an `expect_range:` line.
+fn parse_range(stem: &str, spec: &str) -> (String, f64, f64) {
+    let (text, bounds) = spec
+        .split_once('|')
+        .unwrap_or_else(|| panic!("{stem}: expect_range needs `TEXT | LO HI`"));
+    let b: Vec<f64> = bounds
+        .split_whitespace()
+        .map(|w| w.parse().unwrap_or_else(|_| panic!("{stem}: bound {w:?}")))
+        .collect();
+    assert!(
+        b.len() == 2 && b[0] <= b[1],
+        "{stem}: expect_range bounds {b:?}"
+    );
+    (text.trim_start().to_string(), b[0], b[1])
 }

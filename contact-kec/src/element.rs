@@ -764,7 +764,18 @@ impl ForceElement for KecCreepForce {
             .normal_scratch
             .take()
             .unwrap_or_else(|| Box::new(KecNormalForces::empty()));
-        let r = self.evaluate_with(ctx, &self.shape_cache, &mut normal, &mut |_, _, pc| {
+        // An evaluation for outputs reads the shapes the dynamics kept and
+        // leaves them as they are (a copy): the cache is reused within a
+        // tolerance, so updating it there would let the output interval
+        // change the later forces.
+        let copy;
+        let cache = if ctx.for_output() {
+            copy = self.shape_cache.clone();
+            &copy
+        } else {
+            &self.shape_cache
+        };
+        let r = self.evaluate_with(ctx, cache, &mut normal, &mut |_, _, pc| {
             let (f, m) = pc.forces.to_common_frame(&pc.frame);
             out.add_force_at_offset(b, &pc.arm, &f);
             out.add_torque(b, &m);

@@ -51,12 +51,24 @@ pub struct ForceContext<'a> {
     /// The internal states of the element being evaluated (see
     /// [`ForceElement::num_states`]); empty for elements without any.
     pub(crate) states: &'a [f64],
+    /// Whether this is an evaluation for outputs (see [`Self::for_output`]).
+    pub(crate) for_output: bool,
 }
 
 impl<'a> ForceContext<'a> {
     /// Time, s.
     pub fn t(&self) -> f64 {
         self.t
+    }
+    /// Whether the state is evaluated for outputs (at an interpolated output
+    /// time, an event or a restart) rather than for the integrator. Such an
+    /// evaluation must leave no trace that later evaluations read: an
+    /// element that keeps a history-dependent cache (one whose content
+    /// changes what a later evaluation computes, like a cached Hertz shape
+    /// reused within a tolerance) reads it without updating it here, so the
+    /// output interval does not change the dynamics.
+    pub fn for_output(&self) -> bool {
+        self.for_output
     }
     /// Full coordinate vector (6 per body, then constraint extras).
     pub fn q(&self) -> &[f64] {

@@ -17,11 +17,26 @@ use crate::force::ForceContext;
 impl System {
     /// Evaluates the state `x` at `t` without counting it (for outputs at
     /// interpolated times): fills q, qdot, qddot, multipliers and kinematics.
+    /// It neither depends on nor leaves a trace of earlier evaluations for
+    /// outputs: the dependent coordinates start from the prediction off the
+    /// accepted step (as in an integrator evaluation), the clusters' `C_qD`
+    /// factorisations (the start of their simplified Newton) are put back,
+    /// and the force elements see [`ForceContext::for_output`]; so the
+    /// output interval does not change the dynamics (events that restart
+    /// from an evaluated state, a track joint say, included).
     pub fn evaluate_for_output(&mut self, t: f64, x: &[f64]) -> Result<(), EngineError> {
         let mut dx = std::mem::take(&mut self.dx_scratch);
+        for cl in &mut self.clusters {
+            cl.stash_factorisation();
+        }
         self.counting = false;
-        let r = self.evaluate(t, x, &mut dx, false);
+        // Newton from the prediction off the accepted step, not from the
+        // last evaluation's coordinates (an earlier output's, say).
+        let r = self.evaluate(t, x, &mut dx, true);
         self.counting = true;
+        for cl in &mut self.clusters {
+            cl.restore_factorisation();
+        }
         self.dx_scratch = dx;
         self.last_valid = false;
         r

@@ -88,6 +88,7 @@ macro_rules! force_context {
             row_active: &$sys.row_active,
             extra_offsets: &$sys.extra_bounds,
             states: &[],
+            for_output: !$sys.counting,
         }
     };
 }

@@ -221,6 +221,20 @@ pub(super) struct Cluster {
     pub(super) auxa: Vec<f64>,
     /// Whether `lu` holds a factorisation of `C_qD` at a recent state.
     pub(super) lu_valid: bool,
+    /// `lu`, `piv`, `coupling` and `lu_valid` kept across an evaluation for
+    /// outputs ([`Cluster::stash_factorisation`]): the simplified Newton of
+    /// the next evaluation starts from the factorisation the dynamics left,
+    /// whatever the output interval.
+    stash: FactorStash,
+}
+
+/// See [`Cluster::stash_factorisation`].
+#[derive(Debug, Clone, Default)]
+struct FactorStash {
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    coupling: Vec<f64>,
+    lu_valid: bool,
 }
 
 impl Cluster {
@@ -258,7 +272,28 @@ impl Cluster {
             piva: Vec::new(),
             auxa: Vec::new(),
             lu_valid: false,
+            stash: FactorStash::default(),
         }
+    }
+
+    /// Keeps the factorisation of `C_qD` (and whether it is valid) aside,
+    /// for [`Cluster::restore_factorisation`] (buffers sized by
+    /// [`Cluster::set_layout`]: no allocation).
+    pub(super) fn stash_factorisation(&mut self) {
+        let s = &mut self.stash;
+        s.lu.copy_from_slice(&self.lu);
+        s.piv.copy_from_slice(&self.piv);
+        s.coupling.copy_from_slice(&self.coupling);
+        s.lu_valid = self.lu_valid;
+    }
+
+    /// Puts back the factorisation kept by [`Cluster::stash_factorisation`].
+    pub(super) fn restore_factorisation(&mut self) {
+        let s = &self.stash;
+        self.lu.copy_from_slice(&s.lu);
+        self.piv.copy_from_slice(&s.piv);
+        self.coupling.copy_from_slice(&s.coupling);
+        self.lu_valid = s.lu_valid;
     }
 
     /// Sets `m` active equations (the first `mr` not unit rows) with the
@@ -305,6 +340,12 @@ impl Cluster {
         self.piva = vec![0; na];
         self.auxa = vec![0.0; na];
         self.lu_valid = false;
+        self.stash = FactorStash {
+            lu: self.lu.clone(),
+            piv: self.piv.clone(),
+            coupling: self.coupling.clone(),
+            lu_valid: false,
+        };
     }
 
     /// Factors `C_qD` (columns `dep` of `cq`) with its unit rows eliminated:
