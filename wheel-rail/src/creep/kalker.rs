@@ -246,7 +246,7 @@ impl KalkerCoefficients {
             for (k, ck) in c.iter_mut().enumerate() {
                 let mut inv = [0.0; 3];
                 for (j, invj) in inv.iter_mut().enumerate() {
-                    *invj = 1.0 / pchip(&TABLE[k][j], i, x);
+                    *invj = 1.0 / pchip(&TABLE[k][j], &SLOPES[k][j], i, x);
                 }
                 *ck = 1.0 / quadratic_in_nu(inv, nu);
             }
@@ -363,20 +363,35 @@ fn interval(x: f64) -> usize {
     i
 }
 
+/// `x_{j+1} - x_j` of the nodes `x_i = ln(a/b)_i`.
+const fn node_step(j: usize) -> f64 {
+    LN_A_OVER_B[j + 1] - LN_A_OVER_B[j]
+}
+
+/// The divided difference of `y` on the interval `[x_j, x_{j+1}]`.
+const fn node_delta(y: &[f64; NODES], j: usize) -> f64 {
+    (y[j + 1] - y[j]) / node_step(j)
+}
+
 /// PCHIP derivative at node `i` of data `y` on the nodes `x_i = ln(a/b)_i`.
-fn pchip_slope(y: &[f64; NODES], i: usize) -> f64 {
-    let h = |j: usize| node_x(j + 1) - node_x(j);
-    let delta = |j: usize| (y[j + 1] - y[j]) / h(j);
+/// Evaluated at compile time into [`SLOPES`] (IEEE arithmetic there as at
+/// run time: a test checks the bits against a run-time evaluation).
+const fn pchip_slope(y: &[f64; NODES], i: usize) -> f64 {
     if i == 0 || i == NODES - 1 {
         // One-sided three-point estimate, shape-preserving (SciPy `_edge_case`).
         let (h0, h1, d0, d1) = if i == 0 {
-            (h(0), h(1), delta(0), delta(1))
+            (
+                node_step(0),
+                node_step(1),
+                node_delta(y, 0),
+                node_delta(y, 1),
+            )
         } else {
             (
-                h(NODES - 2),
-                h(NODES - 3),
-                delta(NODES - 2),
-                delta(NODES - 3),
+                node_step(NODES - 2),
+                node_step(NODES - 3),
+                node_delta(y, NODES - 2),
+                node_delta(y, NODES - 3),
             )
         };
         let d = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
@@ -388,8 +403,8 @@ fn pchip_slope(y: &[f64; NODES], i: usize) -> f64 {
             d
         }
     } else {
-        let (hm, hp) = (h(i - 1), h(i));
-        let (dm, dp) = (delta(i - 1), delta(i));
+        let (hm, hp) = (node_step(i - 1), node_step(i));
+        let (dm, dp) = (node_delta(y, i - 1), node_delta(y, i));
         if dm * dp <= 0.0 {
             0.0
         } else {
@@ -400,12 +415,35 @@ fn pchip_slope(y: &[f64; NODES], i: usize) -> f64 {
     }
 }
 
-/// PCHIP value on interval `i` at `x`.
-fn pchip(y: &[f64; NODES], i: usize, x: f64) -> f64 {
+/// The PCHIP slopes of every coefficient and nu column of [`TABLE`] at
+/// every node (`[coefficient][nu index][node]`, as [`TABLE`]): they depend
+/// on the table only, so [`KalkerCoefficients::interpolate`] reads them
+/// instead of solving 24 of them per call (the same values).
+const SLOPES: [[[f64; NODES]; 3]; 4] = {
+    let mut out = [[[0.0; NODES]; 3]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut j = 0;
+        while j < 3 {
+            let mut i = 0;
+            while i < NODES {
+                out[k][j][i] = pchip_slope(&TABLE[k][j], i);
+                i += 1;
+            }
+            j += 1;
+        }
+        k += 1;
+    }
+    out
+};
+
+/// PCHIP value on interval `i` at `x` of data `y` with node slopes `m`
+/// ([`SLOPES`]).
+fn pchip(y: &[f64; NODES], m: &[f64; NODES], i: usize, x: f64) -> f64 {
     let x0 = node_x(i);
     let hh = node_x(i + 1) - x0;
     let t = ((x - x0) / hh).clamp(0.0, 1.0);
-    let (m0, m1) = (pchip_slope(y, i), pchip_slope(y, i + 1));
+    let (m0, m1) = (m[i], m[i + 1]);
     let [h00, h10, h01, h11] = crate::hermite::basis(t);
     h00 * y[i] + h10 * hh * m0 + h01 * y[i + 1] + h11 * hh * m1
 }
@@ -484,6 +522,24 @@ mod tests {
                 "node {i}"
             );
         }
+    }
+
+    /// The compile-time slopes are bit for bit the run-time evaluation of
+    /// the same formula (and not all zero).
+    #[test]
+    fn compile_time_slopes_match_run_time() {
+        let mut nonzero = 0;
+        for k in 0..4 {
+            for j in 0..3 {
+                let y = std::hint::black_box(TABLE[k][j]);
+                for i in 0..NODES {
+                    let run = pchip_slope(&y, std::hint::black_box(i));
+                    assert_eq!(SLOPES[k][j][i].to_bits(), run.to_bits(), "{k} {j} {i}");
+                    nonzero += usize::from(run != 0.0);
+                }
+            }
+        }
+        assert!(nonzero > 100, "{nonzero} non-zero slopes");
     }
 
     #[test]
