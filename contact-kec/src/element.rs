@@ -33,7 +33,6 @@ use engine::{
     UnilateralLaw,
 };
 use nalgebra::Vector3;
-use std::cell::Cell;
 
 use wheel_rail::creep::{
     ContactFrame, CreepSettings, Creepages, PatchLaw, PatchShape, TangentialForces,
@@ -451,11 +450,23 @@ pub struct KecCreepForce {
     /// within [`SHAPE_CACHE_TOLERANCE`] on both profiles: the shape depends
     /// only on the profile curvatures there, so within one step (where the
     /// normal force is the previous step's, paper Sect. 6) it is solved once.
-    shape_cache: [[Cell<Option<CachedShape>>; 2]; 2],
-    /// The normal forces of the last RHS evaluation, written in place there
-    /// (boxed so that taking it out for the call moves a pointer, not the
-    /// struct; allocated at construction).
-    normal_scratch: Option<Box<KecNormalForces>>,
+    /// Kept with the normal forces of the last RHS evaluation, written in
+    /// place there, and boxed: the RHS path takes the box out for the call
+    /// (a pointer move, not a copy of the structs) and reads the shapes by
+    /// reference. Allocated at construction.
+    scratch: Option<Box<RhsScratch>>,
+}
+
+/// The Hertz shapes kept per real point, `[side][tread, flange]`.
+type ShapeCache = [[Option<CachedShape>; 2]; 2];
+
+/// What [`KecCreepForce`]'s RHS evaluation keeps between calls.
+#[derive(Debug, Clone, Copy)]
+struct RhsScratch {
+    /// The shape of each real point (see [`KecCreepForce`]'s `scratch`).
+    shapes: ShapeCache,
+    /// The normal forces of the last evaluation (overwritten by each).
+    normal: KecNormalForces,
 }
 
 /// Default tension of a wheel's vertical reaction (the KEC multipliers of
@@ -498,8 +509,10 @@ impl KecCreepForce {
             split: TwoPointSplit::Paper,
             rail_level: 0.0,
             checked: false,
-            shape_cache: Default::default(),
-            normal_scratch: Some(Box::new(KecNormalForces::empty())),
+            scratch: Some(Box::new(RhsScratch {
+                shapes: [[None; 2]; 2],
+                normal: KecNormalForces::empty(),
+            })),
         }
     }
 
@@ -570,7 +583,7 @@ impl KecCreepForce {
         p: &RealPoint,
         normal_force: f64,
         a_i: &nalgebra::Matrix3<f64>,
-        cache: &Cell<Option<CachedShape>>,
+        cache: &mut Option<CachedShape>,
         visit: &mut impl FnMut(&PointCreep),
     ) -> Result<(), KecError> {
         let b = self.bodies[0];
@@ -591,12 +604,12 @@ impl KecCreepForce {
             .max(self.law.settings().min_speed);
         let creepages = Creepages::from_relative_motion_unchecked(&v, &kin.omega, &frame, speed);
         let forces = if normal_force > 0.0 {
-            let shape = match cache.get() {
+            let shape = match cache {
                 Some(c)
                     if (c.wheel_y - p.wheel_y).abs() <= SHAPE_CACHE_TOLERANCE
                         && (c.rail_y - p.rail_y).abs() <= SHAPE_CACHE_TOLERANCE =>
                 {
-                    c.shape
+                    &c.shape
                 }
                 _ => {
                     // The curvatures (and their contact angle) only feed the
@@ -606,15 +619,16 @@ impl KecCreepForce {
                         y_m: p.y,
                         reason: e.to_string(),
                     })?;
-                    cache.set(Some(CachedShape {
-                        wheel_y: p.wheel_y,
-                        rail_y: p.rail_y,
-                        shape,
-                    }));
-                    shape
+                    &cache
+                        .insert(CachedShape {
+                            wheel_y: p.wheel_y,
+                            rail_y: p.rail_y,
+                            shape,
+                        })
+                        .shape
                 }
             };
-            self.law.forces(&shape, normal_force, creepages, speed).1
+            self.law.forces(shape, normal_force, creepages, speed).1
         } else {
             TangentialForces::default()
         };
@@ -636,9 +650,9 @@ impl KecCreepForce {
         // A copy of the shape cache: an evaluation for outputs (or a test)
         // reads the shapes the dynamics kept but leaves them as they are, so
         // the output interval does not change the forces.
-        let cache = self.shape_cache.clone();
+        let mut cache = self.scratch.as_ref().map_or([[None; 2]; 2], |s| s.shapes);
         let (kec, multipliers) =
-            self.evaluate_with(ctx, &cache, &mut normal, &mut |side, slot, pc| {
+            self.evaluate_with(ctx, &mut cache, &mut normal, &mut |side, slot, pc| {
                 out[side][slot] = Some(*pc);
             })?;
         Ok(KecContactState {
@@ -657,7 +671,7 @@ impl KecCreepForce {
     fn evaluate_with(
         &self,
         ctx: &ForceContext,
-        shape_cache: &[[Cell<Option<CachedShape>>; 2]; 2],
+        shape_cache: &mut ShapeCache,
         normal: &mut KecNormalForces,
         visit: &mut impl FnMut(usize, usize, &PointCreep),
     ) -> Result<(KecState, [f64; 4]), KecError> {
@@ -689,12 +703,12 @@ impl KecCreepForce {
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = ctx.kinematics(b).rotation_without_pitch;
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
-            let slots = &shape_cache[k];
-            self.point_creep(ctx, &w.tread_point, w.tread, &a_i, &slots[0], &mut |pc| {
+            let [tread, flange] = &mut shape_cache[k];
+            self.point_creep(ctx, &w.tread_point, w.tread, &a_i, tread, &mut |pc| {
                 visit(k, 0, pc)
             })?;
             if w.two_point {
-                self.point_creep(ctx, &w.flange_point, w.flange, &a_i, &slots[1], &mut |pc| {
+                self.point_creep(ctx, &w.flange_point, w.flange, &a_i, flange, &mut |pc| {
                     visit(k, 1, pc)
                 })?;
             }
@@ -760,16 +774,19 @@ impl ForceElement for KecCreepForce {
         // The wrenches go straight into `out` (a lifted wheel has no normal
         // force and so no creep force; the engine releases and re-attaches
         // the constraint's rows, see `LiftSettings`).
-        let mut normal = self
-            .normal_scratch
-            .take()
-            .unwrap_or_else(|| Box::new(KecNormalForces::empty()));
-        let r = self.evaluate_with(ctx, &self.shape_cache, &mut normal, &mut |_, _, pc| {
+        let mut scratch = self.scratch.take().unwrap_or_else(|| {
+            Box::new(RhsScratch {
+                shapes: [[None; 2]; 2],
+                normal: KecNormalForces::empty(),
+            })
+        });
+        let RhsScratch { shapes, normal } = &mut *scratch;
+        let r = self.evaluate_with(ctx, shapes, normal, &mut |_, _, pc| {
             let (f, m) = pc.forces.to_common_frame(&pc.frame);
             out.add_force_at_offset(b, &pc.arm, &f);
             out.add_torque(b, &m);
         });
-        self.normal_scratch = Some(normal);
+        self.scratch = Some(scratch);
         r.map_err(|e| EngineError::ForceElement {
             time: ctx.t(),
             element: self.name.clone(),
