@@ -27,6 +27,7 @@ impl ContactFrame {
     /// Builds the frame from the rail's outward normal and an approximate
     /// rolling direction (projected onto the tangent plane); `tangent_y =
     /// normal x tangent_x`. Fails if the vectors are degenerate or parallel.
+    #[inline]
     pub fn from_normal_and_rolling(
         normal: &Vector3<f64>,
         rolling: &Vector3<f64>,
@@ -102,6 +103,7 @@ impl Creepages {
     }
 
     /// As [`Creepages::from_relative_motion`] without the speed check (hot path).
+    #[inline]
     pub fn from_relative_motion_unchecked(
         relative_velocity: &Vector3<f64>,
         relative_angular_velocity: &Vector3<f64>,
@@ -142,6 +144,7 @@ impl TangentialForces {
 
     /// The force and moment in the common frame of `frame`:
     /// `(force N, moment about the contact point N m)`.
+    #[inline]
     pub fn to_common_frame(&self, frame: &ContactFrame) -> (Vector3<f64>, Vector3<f64>) {
         (
             frame.tangent_x * self.fx + frame.tangent_y * self.fy,

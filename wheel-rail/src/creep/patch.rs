@@ -127,6 +127,7 @@ impl PatchLaw {
     }
 
     /// The settings.
+    #[inline]
     pub fn settings(&self) -> &CreepSettings {
         &self.settings
     }
