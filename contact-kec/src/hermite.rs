@@ -135,6 +135,10 @@ impl HermiteBranch {
 }
 
 /// Index `i` of the interval `[x[i], x[i+1]]` holding `t` (clamped), O(log n).
+/// Kept out of line (the hinted [`HermiteBranch::interval`] rarely needs
+/// it), so that the hinted search inlines into its callers.
+#[cold]
+#[inline(never)]
 pub(crate) fn interval(x: &[f64], t: f64) -> usize {
     let n = x.len();
     x.partition_point(|&v| v <= t)

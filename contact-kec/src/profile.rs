@@ -625,7 +625,7 @@ impl EquivalentProfile {
 
     /// The regularised Eq. 10 correspondence of Sect. 5.1 / Fig. 10. O(log n)
     /// plus a scan over this wheel's (few) jumps; no allocation.
-    #[inline]
+    #[inline(always)]
     pub fn real_contact(&self, s: f64) -> RealContact {
         for (j, z) in self.zones.iter().enumerate() {
             if let Some(c) = z.lookup(s, &self.jumps[j], j) {

@@ -151,6 +151,7 @@ impl PolachParameters {
 
     /// Friction coefficient at slip speed `slip_speed` (m/s, >= 0):
     /// `mu0 [(1 - A) exp(-B w) + A]` (Polach 2005).
+    #[inline]
     pub fn friction(&self, slip_speed: f64) -> f64 {
         let a = self.friction_ratio;
         if a == 1.0 && slip_speed.is_finite() && self.friction_decay.is_finite() {
