@@ -28,9 +28,9 @@
 use std::sync::Arc;
 
 use engine::{
-    BodyHandle, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch,
-    Coord, EngineError, ForceContext, ForceElement, ForceResult, LocalCoord, OutputName,
-    UnilateralLaw,
+    BodyHandle, BodyKinematics, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle,
+    ConstraintScratch, Coord, EngineError, ForceContext, ForceElement, ForceResult, LocalCoord,
+    OutputName, UnilateralLaw,
 };
 use nalgebra::Vector3;
 
@@ -576,18 +576,16 @@ impl KecCreepForce {
 
     /// The creep of the real point `p` carrying `normal_force`, handed to
     /// `visit` (constructed in place, not moved out of a `Result`).
-    #[allow(clippy::too_many_arguments)]
     fn point_creep(
         &self,
-        ctx: &ForceContext,
+        kin: &BodyKinematics,
         p: &RealPoint,
         normal_force: f64,
-        a_i: &nalgebra::Matrix3<f64>,
         cache: &mut Option<CachedShape>,
         visit: &mut impl FnMut(&PointCreep),
     ) -> Result<(), KecError> {
-        let b = self.bodies[0];
-        let kin = ctx.kinematics(b);
+        // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
+        let a_i = &kin.rotation_without_pitch;
         let arm = a_i * Vector3::new(0.0, p.position.x, p.position.y);
         let n = a_i * Vector3::new(0.0, p.normal.x, p.normal.y);
         let rolling = a_i * Vector3::x();
@@ -651,8 +649,9 @@ impl KecCreepForce {
         // reads the shapes the dynamics kept but leaves them as they are, so
         // the output interval does not change the forces.
         let mut cache = self.scratch.as_ref().map_or([[None; 2]; 2], |s| s.shapes);
-        let (kec, multipliers) =
-            self.evaluate_with(ctx, &mut cache, &mut normal, &mut |side, slot, pc| {
+        let kec = self.kec_state(ctx);
+        let multipliers =
+            self.evaluate_with(ctx, kec, &mut cache, &mut normal, &mut |side, slot, pc| {
                 out[side][slot] = Some(*pc);
             })?;
         Ok(KecContactState {
@@ -667,16 +666,18 @@ impl KecCreepForce {
     /// The contact evaluation with each real point's creep handed to
     /// `visit(side, slot, point)` (side 0 left, 1 right; slot 0 tread, 1
     /// flange) as it is computed, instead of collected: the RHS path adds the
-    /// wrenches directly without copying a [`KecContactState`].
+    /// wrenches directly without copying a [`KecContactState`]. `kec` is the
+    /// KEC state of `ctx` ([`Self::kec_state`], which the caller has read
+    /// already); returns the multipliers the normal forces were taken from.
     fn evaluate_with(
         &self,
         ctx: &ForceContext,
+        kec: KecState,
         shape_cache: &mut ShapeCache,
         normal: &mut KecNormalForces,
         visit: &mut impl FnMut(usize, usize, &PointCreep),
-    ) -> Result<(KecState, [f64; 4]), KecError> {
+    ) -> Result<[f64; 4], KecError> {
         let b = self.bodies[0];
-        let kec = self.kec_state(ctx);
         let lambda = ctx.reactions(self.constraint);
         let mut multipliers = [0.0; 4];
         let mut reaction = WheelsetReaction::default();
@@ -700,20 +701,19 @@ impl KecCreepForce {
             self.on_rail(ctx),
             normal,
         )?;
-        // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
-        let a_i = ctx.kinematics(b).rotation_without_pitch;
+        let kin = ctx.kinematics(b);
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
             let [tread, flange] = &mut shape_cache[k];
-            self.point_creep(ctx, &w.tread_point, w.tread, &a_i, tread, &mut |pc| {
+            self.point_creep(kin, &w.tread_point, w.tread, tread, &mut |pc| {
                 visit(k, 0, pc)
             })?;
             if w.two_point {
-                self.point_creep(ctx, &w.flange_point, w.flange, &a_i, flange, &mut |pc| {
+                self.point_creep(kin, &w.flange_point, w.flange, flange, &mut |pc| {
                     visit(k, 1, pc)
                 })?;
             }
         }
-        Ok((kec, multipliers))
+        Ok(multipliers)
     }
 }
 
@@ -746,8 +746,8 @@ impl ForceElement for KecCreepForce {
             self.checked = true;
         }
         let b = self.bodies[0];
-        let extras = ctx.extras(self.constraint);
-        for (side, s) in [(Side::Left, extras[0]), (Side::Right, extras[1])] {
+        let kec = self.kec_state(ctx);
+        for (side, s) in [(Side::Left, kec.s_left), (Side::Right, kec.s_right)] {
             let (lo, hi) = self.ws.profile(side).s_range();
             if !(lo..=hi).contains(&s) {
                 let q = ctx.body_q(b);
@@ -781,7 +781,7 @@ impl ForceElement for KecCreepForce {
             })
         });
         let RhsScratch { shapes, normal } = &mut *scratch;
-        let r = self.evaluate_with(ctx, shapes, normal, &mut |_, _, pc| {
+        let r = self.evaluate_with(ctx, kec, shapes, normal, &mut |_, _, pc| {
             let (f, m) = pc.forces.to_common_frame(&pc.frame);
             out.add_force_at_offset(b, &pc.arm, &f);
             out.add_torque(b, &m);
