@@ -308,7 +308,13 @@ impl RailIrregularities {
     }
 
     /// Irregularities and their `s`-derivatives at arc length `s` (m).
+    #[inline]
     pub fn at(&self, s: f64) -> RailIrregularitySample {
+        if self.is_zero() {
+            // The ideal track (the common case, once per constraint
+            // evaluation): what the loop below gives without channels.
+            return RailIrregularitySample::default();
+        }
         let mut v = [0.0; 4];
         let mut d = [0.0; 4];
         let mut dd = [0.0; 4];
