@@ -529,6 +529,7 @@ impl KecCreepForce {
     }
 
     /// The KEC state (zbar, roll, s^lk, s^rk) this element reads from `ctx`.
+    #[inline]
     fn kec_state(&self, ctx: &ForceContext) -> KecState {
         let q = ctx.body_q(self.bodies[0]);
         let extras = ctx.extras(self.constraint);

@@ -465,6 +465,7 @@ impl KecWheelset {
     }
 
     /// [`Self::normal_forces_split`] written into `nf`.
+    #[inline]
     pub fn normal_forces_split_into(
         &self,
         x: &KecState,
@@ -508,6 +509,7 @@ impl KecWheelset {
 
     /// [`Self::normal_forces_on_rails`] written into `nf` (the creep force's
     /// RHS path: no move of the struct out of a `Result`).
+    #[inline]
     pub fn normal_forces_on_rails_into(
         &self,
         x: &KecState,

@@ -336,6 +336,7 @@ impl Track {
     }
 
     /// Rail irregularities (zero unless set).
+    #[inline]
     pub fn irregularities(&self) -> &RailIrregularities {
         &self.irregularities
     }
