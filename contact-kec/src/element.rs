@@ -469,6 +469,41 @@ struct RhsScratch {
     normal: KecNormalForces,
 }
 
+/// Where [`KecCreepForce`]'s contact evaluation hands the creep of each
+/// real point as it is computed.
+trait PointSink {
+    /// The creep `pc` of wheel `side` (0 left, 1 right) at point `slot` (0
+    /// tread, 1 flange).
+    fn point(&mut self, side: usize, slot: usize, pc: &PointCreep);
+}
+
+/// The RHS path's sink: adds each point's creep force and spin moment to
+/// the wheelset's wrench (inlined into the evaluation, so the fields of
+/// [`PointCreep`] it does not read are never stored).
+struct WrenchSink<'a> {
+    out: &'a mut BodyWrenches,
+    body: BodyHandle,
+}
+
+impl PointSink for WrenchSink<'_> {
+    #[inline(always)]
+    fn point(&mut self, _side: usize, _slot: usize, pc: &PointCreep) {
+        let (f, m) = pc.forces.to_common_frame(&pc.frame);
+        self.out.add_force_at_offset(self.body, &pc.arm, &f);
+        self.out.add_torque(self.body, &m);
+    }
+}
+
+/// [`KecCreepForce::evaluate`]'s sink: collects the points,
+/// `[side][slot]`.
+struct CollectSink([[Option<PointCreep>; 2]; 2]);
+
+impl PointSink for CollectSink {
+    fn point(&mut self, side: usize, slot: usize, pc: &PointCreep) {
+        self.0[side][slot] = Some(*pc);
+    }
+}
+
 /// Default tension of a wheel's vertical reaction (the KEC multipliers of
 /// its vertical row) at which the wheel's constraint rows are released
 /// ([`LiftSettings::release_tension`]), N. Unilateral contact cannot pull;
@@ -576,14 +611,18 @@ impl KecCreepForce {
     }
 
     /// The creep of the real point `p` carrying `normal_force`, handed to
-    /// `visit` (constructed in place, not moved out of a `Result`).
+    /// `sink` as point `(side, slot)` (constructed in place, not moved out
+    /// of a `Result`).
+    #[allow(clippy::too_many_arguments)]
     fn point_creep(
         &self,
         kin: &BodyKinematics,
         p: &RealPoint,
         normal_force: f64,
         cache: &mut Option<CachedShape>,
-        visit: &mut impl FnMut(&PointCreep),
+        sink: &mut impl PointSink,
+        side: usize,
+        slot: usize,
     ) -> Result<(), KecError> {
         // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
         let a_i = &kin.rotation_without_pitch;
@@ -631,43 +670,44 @@ impl KecCreepForce {
         } else {
             TangentialForces::default()
         };
-        visit(&PointCreep {
-            point: *p,
-            normal_force,
-            creepages,
-            forces,
-            frame,
-            arm,
-        });
+        sink.point(
+            side,
+            slot,
+            &PointCreep {
+                point: *p,
+                normal_force,
+                creepages,
+                forces,
+                frame,
+                arm,
+            },
+        );
         Ok(())
     }
 
     /// The full contact evaluation for the state in `ctx` (no side effects).
     pub fn evaluate(&self, ctx: &ForceContext) -> Result<KecContactState, KecError> {
-        let mut out = [[None; 2]; 2];
+        let mut out = CollectSink([[None; 2]; 2]);
         let mut normal = KecNormalForces::empty();
         // A copy of the shape cache: an evaluation for outputs (or a test)
         // reads the shapes the dynamics kept but leaves them as they are, so
         // the output interval does not change the forces.
         let mut cache = self.scratch.as_ref().map_or([[None; 2]; 2], |s| s.shapes);
         let kec = self.kec_state(ctx);
-        let multipliers =
-            self.evaluate_with(ctx, kec, &mut cache, &mut normal, &mut |side, slot, pc| {
-                out[side][slot] = Some(*pc);
-            })?;
+        let multipliers = self.evaluate_with(ctx, kec, &mut cache, &mut normal, &mut out)?;
         Ok(KecContactState {
             kec,
             normal,
             multipliers,
-            left: out[0],
-            right: out[1],
+            left: out.0[0],
+            right: out.0[1],
         })
     }
 
     /// The contact evaluation with each real point's creep handed to
-    /// `visit(side, slot, point)` (side 0 left, 1 right; slot 0 tread, 1
-    /// flange) as it is computed, instead of collected: the RHS path adds the
-    /// wrenches directly without copying a [`KecContactState`]. `kec` is the
+    /// `sink` ([`PointSink::point`]) as it is computed, instead of
+    /// collected: the RHS path adds the wrenches directly without copying a
+    /// [`KecContactState`]. `kec` is the
     /// KEC state of `ctx` ([`Self::kec_state`], which the caller has read
     /// already); returns the multipliers the normal forces were taken from.
     fn evaluate_with(
@@ -676,7 +716,7 @@ impl KecCreepForce {
         kec: KecState,
         shape_cache: &mut ShapeCache,
         normal: &mut KecNormalForces,
-        visit: &mut impl FnMut(usize, usize, &PointCreep),
+        sink: &mut impl PointSink,
     ) -> Result<[f64; 4], KecError> {
         let b = self.bodies[0];
         let lambda = ctx.reactions(self.constraint);
@@ -705,13 +745,9 @@ impl KecCreepForce {
         let kin = ctx.kinematics(b);
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
             let [tread, flange] = &mut shape_cache[k];
-            self.point_creep(kin, &w.tread_point, w.tread, tread, &mut |pc| {
-                visit(k, 0, pc)
-            })?;
+            self.point_creep(kin, &w.tread_point, w.tread, tread, sink, k, 0)?;
             if w.two_point {
-                self.point_creep(kin, &w.flange_point, w.flange, flange, &mut |pc| {
-                    visit(k, 1, pc)
-                })?;
+                self.point_creep(kin, &w.flange_point, w.flange, flange, sink, k, 1)?;
             }
         }
         Ok(multipliers)
@@ -782,11 +818,8 @@ impl ForceElement for KecCreepForce {
             })
         });
         let RhsScratch { shapes, normal } = &mut *scratch;
-        let r = self.evaluate_with(ctx, kec, shapes, normal, &mut |_, _, pc| {
-            let (f, m) = pc.forces.to_common_frame(&pc.frame);
-            out.add_force_at_offset(b, &pc.arm, &f);
-            out.add_torque(b, &m);
-        });
+        let mut sink = WrenchSink { out, body: b };
+        let r = self.evaluate_with(ctx, kec, shapes, normal, &mut sink);
         self.scratch = Some(scratch);
         r.map_err(|e| EngineError::ForceElement {
             time: ctx.t(),
