@@ -883,8 +883,8 @@ impl ForceElement for KecCreepForce {
         let lift = self.lift_heights(ctx);
         let on_rail = self.on_rail(ctx);
         let mut shifting = 0.0;
-        for (k, (w, pts)) in [(st.normal.left, st.left), (st.normal.right, st.right)]
-            .iter()
+        for (k, (w, pts)) in [(&st.normal.left, &st.left), (&st.normal.right, &st.right)]
+            .into_iter()
             .enumerate()
         {
             let mut f_track = Vector3::zeros();
