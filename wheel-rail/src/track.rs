@@ -107,6 +107,9 @@ pub struct Segment {
     pub cant_end: f64,
     /// Global (x, y) of the centreline at the start, m.
     pub position_start: [f64; 2],
+    /// `heading_start.sin_cos()`, computed once (a tangent's position needs
+    /// it at every lookup).
+    heading_start_sin_cos: (f64, f64),
     /// Transition only: node spacing, m.
     node_spacing: f64,
     /// Transition only: `[x, y, cos heading, sin heading]` at the nodes `s_start + k * node_spacing`.
@@ -130,7 +133,7 @@ impl Segment {
         let [x0, y0] = self.position_start;
         match self.kind {
             SegmentKind::Tangent => {
-                let (s, c) = self.heading_start.sin_cos();
+                let (s, c) = self.heading_start_sin_cos;
                 [x0 + u * c, y0 + u * s]
             }
             SegmentKind::Curve => arc(
@@ -583,6 +586,7 @@ impl TrackBuilder {
                 cant_start: c0,
                 cant_end: c_end,
                 position_start: pos,
+                heading_start_sin_cos: heading.sin_cos(),
                 node_spacing: 0.0,
                 nodes: Vec::new(),
             };
