@@ -192,7 +192,7 @@ impl PatchLaw {
     /// rolling speed `speed` (m/s, already floored by the caller). No
     /// tangential force without a positive normal force or with creep
     /// disabled.
-    #[inline]
+    #[inline(always)]
     pub fn forces(
         &self,
         shape: &PatchShape,
