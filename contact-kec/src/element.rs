@@ -28,12 +28,11 @@
 use std::sync::Arc;
 
 use engine::{
-    BodyHandle, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle, ConstraintScratch,
-    Coord, EngineError, ForceContext, ForceElement, ForceResult, LocalCoord, OutputName,
-    UnilateralLaw,
+    BodyHandle, BodyKinematics, BodyWrenches, Constraint, ConstraintContext, ConstraintHandle,
+    ConstraintScratch, Coord, EngineError, ForceContext, ForceElement, ForceResult, LocalCoord,
+    OutputName, UnilateralLaw,
 };
 use nalgebra::Vector3;
-use std::cell::Cell;
 
 use wheel_rail::creep::{
     ContactFrame, CreepSettings, Creepages, PatchLaw, PatchShape, TangentialForces,
@@ -451,11 +450,58 @@ pub struct KecCreepForce {
     /// within [`SHAPE_CACHE_TOLERANCE`] on both profiles: the shape depends
     /// only on the profile curvatures there, so within one step (where the
     /// normal force is the previous step's, paper Sect. 6) it is solved once.
-    shape_cache: [[Cell<Option<CachedShape>>; 2]; 2],
-    /// The normal forces of the last RHS evaluation, written in place there
-    /// (boxed so that taking it out for the call moves a pointer, not the
-    /// struct; allocated at construction).
-    normal_scratch: Option<Box<KecNormalForces>>,
+    /// Kept with the normal forces of the last RHS evaluation, written in
+    /// place there, and boxed: the RHS path takes the box out for the call
+    /// (a pointer move, not a copy of the structs) and reads the shapes by
+    /// reference. Allocated at construction.
+    scratch: Option<Box<RhsScratch>>,
+}
+
+/// The Hertz shapes kept per real point, `[side][tread, flange]`.
+type ShapeCache = [[Option<CachedShape>; 2]; 2];
+
+/// What [`KecCreepForce`]'s RHS evaluation keeps between calls.
+#[derive(Debug, Clone, Copy)]
+struct RhsScratch {
+    /// The shape of each real point (see [`KecCreepForce`]'s `scratch`).
+    shapes: ShapeCache,
+    /// The normal forces of the last evaluation (overwritten by each).
+    normal: KecNormalForces,
+}
+
+/// Where [`KecCreepForce`]'s contact evaluation hands the creep of each
+/// real point as it is computed.
+trait PointSink {
+    /// The creep `pc` of wheel `side` (0 left, 1 right) at point `slot` (0
+    /// tread, 1 flange).
+    fn point(&mut self, side: usize, slot: usize, pc: &PointCreep);
+}
+
+/// The RHS path's sink: adds each point's creep force and spin moment to
+/// the wheelset's wrench (inlined into the evaluation, so the fields of
+/// [`PointCreep`] it does not read are never stored).
+struct WrenchSink<'a> {
+    out: &'a mut BodyWrenches,
+    body: BodyHandle,
+}
+
+impl PointSink for WrenchSink<'_> {
+    #[inline(always)]
+    fn point(&mut self, _side: usize, _slot: usize, pc: &PointCreep) {
+        let (f, m) = pc.forces.to_common_frame(&pc.frame);
+        self.out.add_force_at_offset(self.body, &pc.arm, &f);
+        self.out.add_torque(self.body, &m);
+    }
+}
+
+/// [`KecCreepForce::evaluate`]'s sink: collects the points,
+/// `[side][slot]`.
+struct CollectSink([[Option<PointCreep>; 2]; 2]);
+
+impl PointSink for CollectSink {
+    fn point(&mut self, side: usize, slot: usize, pc: &PointCreep) {
+        self.0[side][slot] = Some(*pc);
+    }
 }
 
 /// Default tension of a wheel's vertical reaction (the KEC multipliers of
@@ -498,8 +544,10 @@ impl KecCreepForce {
             split: TwoPointSplit::Paper,
             rail_level: 0.0,
             checked: false,
-            shape_cache: Default::default(),
-            normal_scratch: Some(Box::new(KecNormalForces::empty())),
+            scratch: Some(Box::new(RhsScratch {
+                shapes: [[None; 2]; 2],
+                normal: KecNormalForces::empty(),
+            })),
         }
     }
 
@@ -516,6 +564,7 @@ impl KecCreepForce {
     }
 
     /// The KEC state (zbar, roll, s^lk, s^rk) this element reads from `ctx`.
+    #[inline]
     fn kec_state(&self, ctx: &ForceContext) -> KecState {
         let q = ctx.body_q(self.bodies[0]);
         let extras = ctx.extras(self.constraint);
@@ -562,19 +611,21 @@ impl KecCreepForce {
     }
 
     /// The creep of the real point `p` carrying `normal_force`, handed to
-    /// `visit` (constructed in place, not moved out of a `Result`).
+    /// `sink` as point `(side, slot)` (constructed in place, not moved out
+    /// of a `Result`).
     #[allow(clippy::too_many_arguments)]
     fn point_creep(
         &self,
-        ctx: &ForceContext,
+        kin: &BodyKinematics,
         p: &RealPoint,
         normal_force: f64,
-        a_i: &nalgebra::Matrix3<f64>,
-        cache: &Cell<Option<CachedShape>>,
-        visit: &mut impl FnMut(&PointCreep),
+        cache: &mut Option<CachedShape>,
+        sink: &mut impl PointSink,
+        side: usize,
+        slot: usize,
     ) -> Result<(), KecError> {
-        let b = self.bodies[0];
-        let kin = ctx.kinematics(b);
+        // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
+        let a_i = &kin.rotation_without_pitch;
         let arm = a_i * Vector3::new(0.0, p.position.x, p.position.y);
         let n = a_i * Vector3::new(0.0, p.normal.x, p.normal.y);
         let rolling = a_i * Vector3::x();
@@ -591,12 +642,12 @@ impl KecCreepForce {
             .max(self.law.settings().min_speed);
         let creepages = Creepages::from_relative_motion_unchecked(&v, &kin.omega, &frame, speed);
         let forces = if normal_force > 0.0 {
-            let shape = match cache.get() {
+            let shape = match cache {
                 Some(c)
                     if (c.wheel_y - p.wheel_y).abs() <= SHAPE_CACHE_TOLERANCE
                         && (c.rail_y - p.rail_y).abs() <= SHAPE_CACHE_TOLERANCE =>
                 {
-                    c.shape
+                    &c.shape
                 }
                 _ => {
                     // The curvatures (and their contact angle) only feed the
@@ -606,63 +657,68 @@ impl KecCreepForce {
                         y_m: p.y,
                         reason: e.to_string(),
                     })?;
-                    cache.set(Some(CachedShape {
-                        wheel_y: p.wheel_y,
-                        rail_y: p.rail_y,
-                        shape,
-                    }));
-                    shape
+                    &cache
+                        .insert(CachedShape {
+                            wheel_y: p.wheel_y,
+                            rail_y: p.rail_y,
+                            shape,
+                        })
+                        .shape
                 }
             };
-            self.law.forces(&shape, normal_force, creepages, speed).1
+            self.law.forces(shape, normal_force, creepages, speed).1
         } else {
             TangentialForces::default()
         };
-        visit(&PointCreep {
-            point: *p,
-            normal_force,
-            creepages,
-            forces,
-            frame,
-            arm,
-        });
+        sink.point(
+            side,
+            slot,
+            &PointCreep {
+                point: *p,
+                normal_force,
+                creepages,
+                forces,
+                frame,
+                arm,
+            },
+        );
         Ok(())
     }
 
     /// The full contact evaluation for the state in `ctx` (no side effects).
     pub fn evaluate(&self, ctx: &ForceContext) -> Result<KecContactState, KecError> {
-        let mut out = [[None; 2]; 2];
+        let mut out = CollectSink([[None; 2]; 2]);
         let mut normal = KecNormalForces::empty();
         // A copy of the shape cache: an evaluation for outputs (or a test)
         // reads the shapes the dynamics kept but leaves them as they are, so
         // the output interval does not change the forces.
-        let cache = self.shape_cache.clone();
-        let (kec, multipliers) =
-            self.evaluate_with(ctx, &cache, &mut normal, &mut |side, slot, pc| {
-                out[side][slot] = Some(*pc);
-            })?;
+        let mut cache = self.scratch.as_ref().map_or([[None; 2]; 2], |s| s.shapes);
+        let kec = self.kec_state(ctx);
+        let multipliers = self.evaluate_with(ctx, kec, &mut cache, &mut normal, &mut out)?;
         Ok(KecContactState {
             kec,
             normal,
             multipliers,
-            left: out[0],
-            right: out[1],
+            left: out.0[0],
+            right: out.0[1],
         })
     }
 
     /// The contact evaluation with each real point's creep handed to
-    /// `visit(side, slot, point)` (side 0 left, 1 right; slot 0 tread, 1
-    /// flange) as it is computed, instead of collected: the RHS path adds the
-    /// wrenches directly without copying a [`KecContactState`].
+    /// `sink` ([`PointSink::point`]) as it is computed, instead of
+    /// collected: the RHS path adds the wrenches directly without copying a
+    /// [`KecContactState`]. `kec` is the
+    /// KEC state of `ctx` ([`Self::kec_state`], which the caller has read
+    /// already); returns the multipliers the normal forces were taken from.
     fn evaluate_with(
         &self,
         ctx: &ForceContext,
-        shape_cache: &[[Cell<Option<CachedShape>>; 2]; 2],
+        kec: KecState,
+        shape_cache: &mut ShapeCache,
         normal: &mut KecNormalForces,
-        visit: &mut impl FnMut(usize, usize, &PointCreep),
-    ) -> Result<(KecState, [f64; 4]), KecError> {
+        sink: &mut impl PointSink,
+    ) -> Result<[f64; 4], KecError> {
         let b = self.bodies[0];
-        let kec = self.kec_state(ctx);
         let lambda = ctx.reactions(self.constraint);
         let mut multipliers = [0.0; 4];
         let mut reaction = WheelsetReaction::default();
@@ -686,20 +742,15 @@ impl KecCreepForce {
             self.on_rail(ctx),
             normal,
         )?;
-        // A_t Rz(yaw) Rx(roll), from the engine's kinematics (no trigonometry here).
-        let a_i = ctx.kinematics(b).rotation_without_pitch;
+        let kin = ctx.kinematics(b);
         for (k, w) in [&normal.left, &normal.right].into_iter().enumerate() {
-            let slots = &shape_cache[k];
-            self.point_creep(ctx, &w.tread_point, w.tread, &a_i, &slots[0], &mut |pc| {
-                visit(k, 0, pc)
-            })?;
+            let [tread, flange] = &mut shape_cache[k];
+            self.point_creep(kin, &w.tread_point, w.tread, tread, sink, k, 0)?;
             if w.two_point {
-                self.point_creep(ctx, &w.flange_point, w.flange, &a_i, &slots[1], &mut |pc| {
-                    visit(k, 1, pc)
-                })?;
+                self.point_creep(kin, &w.flange_point, w.flange, flange, sink, k, 1)?;
             }
         }
-        Ok((kec, multipliers))
+        Ok(multipliers)
     }
 }
 
@@ -732,8 +783,8 @@ impl ForceElement for KecCreepForce {
             self.checked = true;
         }
         let b = self.bodies[0];
-        let extras = ctx.extras(self.constraint);
-        for (side, s) in [(Side::Left, extras[0]), (Side::Right, extras[1])] {
+        let kec = self.kec_state(ctx);
+        for (side, s) in [(Side::Left, kec.s_left), (Side::Right, kec.s_right)] {
             let (lo, hi) = self.ws.profile(side).s_range();
             if !(lo..=hi).contains(&s) {
                 let q = ctx.body_q(b);
@@ -760,27 +811,25 @@ impl ForceElement for KecCreepForce {
         // The wrenches go straight into `out` (a lifted wheel has no normal
         // force and so no creep force; the engine releases and re-attaches
         // the constraint's rows, see `LiftSettings`).
-        let mut normal = self
-            .normal_scratch
-            .take()
-            .unwrap_or_else(|| Box::new(KecNormalForces::empty()));
-        // An evaluation for outputs reads the shapes the dynamics kept and
-        // leaves them as they are (a copy): the cache is reused within a
-        // tolerance, so updating it there would let the output interval
-        // change the later forces.
-        let copy;
-        let cache = if ctx.for_output() {
-            copy = self.shape_cache.clone();
-            &copy
-        } else {
-            &self.shape_cache
-        };
-        let r = self.evaluate_with(ctx, cache, &mut normal, &mut |_, _, pc| {
-            let (f, m) = pc.forces.to_common_frame(&pc.frame);
-            out.add_force_at_offset(b, &pc.arm, &f);
-            out.add_torque(b, &m);
+        let mut scratch = self.scratch.take().unwrap_or_else(|| {
+            Box::new(RhsScratch {
+                shapes: [[None; 2]; 2],
+                normal: KecNormalForces::empty(),
+            })
         });
-        self.normal_scratch = Some(normal);
+        let RhsScratch { shapes, normal } = &mut *scratch;
+        let mut sink = WrenchSink { out, body: b };
+        let r = if ctx.for_output() {
+            // An evaluation for outputs reads the shapes the dynamics kept
+            // and leaves them as they are (a copy): the cache is reused
+            // within a tolerance, so updating it there would let the output
+            // interval change the later forces.
+            let mut copy = *shapes;
+            self.evaluate_with(ctx, kec, &mut copy, normal, &mut sink)
+        } else {
+            self.evaluate_with(ctx, kec, shapes, normal, &mut sink)
+        };
+        self.scratch = Some(scratch);
         r.map_err(|e| EngineError::ForceElement {
             time: ctx.t(),
             element: self.name.clone(),
@@ -843,8 +892,8 @@ impl ForceElement for KecCreepForce {
         let lift = self.lift_heights(ctx);
         let on_rail = self.on_rail(ctx);
         let mut shifting = 0.0;
-        for (k, (w, pts)) in [(st.normal.left, st.left), (st.normal.right, st.right)]
-            .iter()
+        for (k, (w, pts)) in [(&st.normal.left, &st.left), (&st.normal.right, &st.right)]
+            .into_iter()
             .enumerate()
         {
             let mut f_track = Vector3::zeros();
