@@ -7,25 +7,16 @@
 //! change nothing the next step reads), (b) it agrees with the default
 //! full scan at every evaluation.
 
-use std::path::Path;
+mod common;
 
 use vehicle::scenario::{Override, read_scenario_with};
 
 /// Runs the shipped scenario `name` with elastic-1 and the overrides `o`
 /// (after the method), asserting that it completes.
 fn run_scenario(name: &str, o: &[Override]) -> vehicle::RunResult {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(name);
     let mut all = vec![Override::new("contact.method", "\"elastic-1\"")];
     all.extend_from_slice(o);
-    let s = read_scenario_with(&file, &all).expect("scenario");
-    let r = vehicle::scenario::vehicle(&s)
-        .and_then(|b| b.build())
-        .expect("model")
-        .run();
-    assert!(r.failure.is_none(), "{:?}", r.failure);
-    r
+    common::run_shipped(name, &all)
 }
 
 /// The bogie, started on the curve, 1 s.
@@ -51,7 +42,7 @@ fn cold() -> Override {
 #[test]
 fn the_vehicle_default_is_the_warm_start() {
     assert_eq!(vehicle::ELASTIC_RESCAN_INTERVAL, 200);
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/bogie_r1000.toml");
+    let file = common::scenarios().join("bogie_r1000.toml");
     let s = read_scenario_with(&file, &[]).expect("scenario");
     assert_eq!(s.contact.elastic_rescan_interval, 200);
     let vehicle::ContactModel::Elastic(e) = vehicle::ContactModel::elastic_1() else {

@@ -14,24 +14,16 @@
 //! is not a multiple of the 5e-4 s maximum step, so half its outputs fall
 //! inside steps (outputs at step ends need no other state than the step's).
 
-use std::path::Path;
+mod common;
 
-use vehicle::scenario::{Override, read_scenario_with};
+use vehicle::scenario::Override;
 
 fn run(interval: &str) -> vehicle::RunResult {
-    let file =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/manchester_vehicle1_curve.toml");
     let o = [
         Override::new("scenario.end_time_s", "1.5"),
         Override::new("output.interval_s", interval),
     ];
-    let s = read_scenario_with(&file, &o).expect("scenario");
-    let r = vehicle::scenario::vehicle(&s)
-        .and_then(|b| b.build())
-        .expect("model")
-        .run();
-    assert!(r.failure.is_none(), "{:?}", r.failure);
-    r
+    common::run_shipped("manchester_vehicle1_curve.toml", &o)
 }
 
 #[test]

@@ -4,24 +4,11 @@
 //! carries its whole weight on its wheels with unloaded couplers and every
 //! vehicle in the single bogie's state.
 
-use std::path::Path;
+mod common;
 
-use vehicle::scenario::{Override, read_scenario_with};
+use common::run_shipped as run;
+use vehicle::scenario::Override;
 use wheel_rail::placement::Side;
-
-fn scenarios() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
-}
-
-fn run(file: &str, o: &[Override]) -> vehicle::RunResult {
-    let s = read_scenario_with(&scenarios().join(file), o).expect("scenario");
-    let r = vehicle::scenario::vehicle(&s)
-        .and_then(|b| b.build())
-        .expect("model")
-        .run();
-    assert!(r.failure.is_none(), "{file}: {:?}", r.failure);
-    r
-}
 
 #[test]
 fn one_vehicle_train_is_the_bogie() {
