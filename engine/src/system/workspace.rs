@@ -2,10 +2,7 @@
 //! evaluation buffers, per cluster its dense matrices, with the
 //! factorisation of `C_qD` (unit rows eliminated) and its solves.
 
-use integrators::linalg::{
-    lu_factor_fixed, lu_factor_in_place, lu_solve_fixed, lu_solve_in_place,
-    lu_solve_transpose_fixed, lu_solve_transpose_in_place,
-};
+use integrators::linalg::{lu_factor_in_place, lu_solve_in_place, lu_solve_transpose_in_place};
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -28,41 +25,6 @@ pub(super) trait Dims: Copy {
     fn ni(self) -> usize {
         self.n() - self.m()
     }
-    /// [`lu_factor_in_place`] of an `n x n` block of this cluster (`n` is
-    /// `mr` or `ni`, a constant with [`Fixed`]).
-    fn lu_factor(self, a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize>;
-    /// [`lu_solve_in_place`] with the factors of [`Dims::lu_factor`].
-    fn lu_solve(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]);
-    /// [`lu_solve_transpose_in_place`] with the factors of [`Dims::lu_factor`].
-    fn lu_solve_transpose(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]);
-}
-
-/// Calls `$kernel::<N>($args)` for the constant `$n` of a [`Fixed`] cluster
-/// (the match folds to one arm once inlined), the run-time-size `$dyn`
-/// otherwise. Both do the same arithmetic (integrators' LU kernels).
-macro_rules! fixed_lu {
-    ($n:expr, $kernel:ident, $dyn:ident ( $($arg:expr),* )) => {
-        match $n {
-            1 => $kernel::<1>($($arg),*),
-            2 => $kernel::<2>($($arg),*),
-            3 => $kernel::<3>($($arg),*),
-            4 => $kernel::<4>($($arg),*),
-            5 => $kernel::<5>($($arg),*),
-            6 => $kernel::<6>($($arg),*),
-            n => $dyn($($arg),*, n),
-        }
-    };
-}
-
-/// Argument order of the run-time kernels behind [`fixed_lu`].
-fn factor_dyn(a: &mut [f64], piv: &mut [usize], n: usize) -> Result<(), usize> {
-    lu_factor_in_place(a, n, piv)
-}
-fn solve_dyn(lu: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
-    lu_solve_in_place(lu, n, piv, b)
-}
-fn solve_t_dyn(lu: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
-    lu_solve_transpose_in_place(lu, n, piv, b)
 }
 
 /// Cluster sizes known at compile time (see [`Dims`]).
@@ -87,18 +49,6 @@ impl<const N: usize, const M: usize, const MR: usize, const NB: usize> Dims
     #[inline(always)]
     fn nb(self) -> usize {
         NB
-    }
-    #[inline(always)]
-    fn lu_factor(self, a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
-        fixed_lu!(n, lu_factor_fixed, factor_dyn(a, piv))
-    }
-    #[inline(always)]
-    fn lu_solve(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        fixed_lu!(n, lu_solve_fixed, solve_dyn(lu, piv, b))
-    }
-    #[inline(always)]
-    fn lu_solve_transpose(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        fixed_lu!(n, lu_solve_transpose_fixed, solve_t_dyn(lu, piv, b))
     }
 }
 
@@ -127,18 +77,6 @@ impl Dims for Dyn {
     #[inline(always)]
     fn nb(self) -> usize {
         self.nb
-    }
-    #[inline(always)]
-    fn lu_factor(self, a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
-        lu_factor_in_place(a, n, piv)
-    }
-    #[inline(always)]
-    fn lu_solve(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        lu_solve_in_place(lu, n, piv, b)
-    }
-    #[inline(always)]
-    fn lu_solve_transpose(self, lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-        lu_solve_transpose_in_place(lu, n, piv, b)
     }
 }
 
@@ -375,7 +313,7 @@ impl Cluster {
         for (dst, &dj) in coupling.chunks_exact_mut(mr).zip(&self.dep[mr..m]) {
             dst.copy_from_slice(&cq[dj * m..dj * m + mr]);
         }
-        d.lu_factor(lu, mr, &mut self.piv[..mr])
+        lu_factor_in_place(lu, d.mr(), &mut self.piv[..mr])
     }
 
     /// Solves `C_qD x = r` in place on `rhs[..m]` (equation-indexed `r`,
@@ -400,7 +338,7 @@ impl Cluster {
                 *r -= c * xu;
             }
         }
-        d.lu_solve(&self.lu[..mr * mr], mr, &self.piv[..mr], head);
+        lu_solve_in_place(&self.lu[..mr * mr], d.mr(), &self.piv[..mr], head);
     }
 
     /// Solves `C_qD^T y = r` in place on `rhs[..m]`: `A^T y_a = r_a`,
@@ -412,7 +350,7 @@ impl Cluster {
             return;
         }
         let (head, tail) = self.rhs[..m].split_at_mut(mr);
-        d.lu_solve_transpose(&self.lu[..mr * mr], mr, &self.piv[..mr], head);
+        lu_solve_transpose_in_place(&self.lu[..mr * mr], d.mr(), &self.piv[..mr], head);
         for (col, yu) in self.coupling[..mr * (m - mr)]
             .chunks_exact(mr)
             .zip(tail.iter_mut())
@@ -528,10 +466,10 @@ impl Cluster {
                 .map(|((x, q), mc)| x * (q - mc))
                 .sum();
         }
-        if d.lu_factor(mred, ni, &mut self.pivr[..ni]).is_err() {
+        if lu_factor_in_place(mred, d.ni(), &mut self.pivr[..ni]).is_err() {
             return false;
         }
-        d.lu_solve(mred, ni, &self.pivr[..ni], red);
+        lu_solve_in_place(mred, d.ni(), &self.pivr[..ni], red);
         // qddot = B qdd_i + c, accumulated column by column in c (no longer
         // needed), each row adding its terms in the order of the columns.
         let ctil = &mut self.ctil[..n];
